@@ -1,0 +1,87 @@
+"""The `mjx-infant` command line."""
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+from pathlib import Path
+
+from mjx_infant.config import ConfigError
+
+
+def _config_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("config", nargs="?", default=None, help="YAML config (default: built-in defaults)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value, e.g. --set floor.stiffness=2e4 (repeatable)")
+
+
+def cmd_model(args) -> int:
+    from mjx_infant import body, infant
+
+    cfg = infant.load(args.config, args.overrides)
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise ConfigError(f"{out} exists; pass --force to overwrite it")
+    out.write_text(body.to_xml(cfg.body, cfg.floor, cfg.sim))
+    model = body.build_model(cfg.body, cfg.floor, cfg.sim)
+    print(f"wrote {out}: {model.nu} actuated joints, {model.body_mass.sum():.2f} kg, "
+          f"{len(body.CANDIDATES)} contact candidates")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from mjx_infant import bench, infant
+
+    inf = infant.build(infant.load(args.config, args.overrides))
+    print(f"machine: {bench.machine()}", flush=True)
+    rows = []
+    for b in args.batch:
+        rows.append(bench.bench_mjx(inf, b, args.steps, args.repeats))
+        print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
+    if args.c_threads != 0:
+        threads = args.c_threads if args.c_threads > 0 else os.cpu_count()
+        for b in args.c_batch or args.batch:
+            rows.append(bench.bench_c(inf, b, args.steps, threads, args.repeats))
+            print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
+    text = bench.report(rows, "mjx-infant bench " + shlex.join(sys.argv[2:]), inf)
+    print("\n" + text)
+    if args.append:
+        with open(args.append, "a") as f:
+            f.write("\n" + text)
+        print(f"appended to {args.append}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="mjx-infant", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("model", help="write the infant body as MJCF (opens in MuJoCo's viewer)")
+    _config_args(p)
+    p.add_argument("--out", required=True, help="output .xml path")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(func=cmd_model)
+
+    p = sub.add_parser("bench", help="batched MJX physics steps/s versus batch size, and MuJoCo C's threaded rollout")
+    _config_args(p)
+    p.add_argument("--batch", type=int, nargs="+", default=[1, 16, 64], help="MJX batch sizes")
+    p.add_argument("--steps", type=int, default=200, help="physics steps per rollout")
+    p.add_argument("--repeats", type=int, default=3, help="timed repeats after the compile call (best is kept)")
+    p.add_argument("--c-threads", type=int, default=-1, help="MuJoCo C threads (-1: all cores, 0: skip C)")
+    p.add_argument("--c-batch", type=int, nargs="+", default=None, help="batch sizes for C (default: --batch)")
+    p.add_argument("--append", default=None, metavar="FILE", help="append the markdown report to FILE")
+    p.set_defaults(func=cmd_bench)
+
+    args = parser.parse_args(argv)
+    if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:
+        parser.error("--batch and --steps must be positive")
+    try:
+        return args.func(args)
+    except ConfigError as e:
+        print(f"mjx-infant: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

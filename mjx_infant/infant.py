@@ -1,0 +1,69 @@
+"""The whole configuration and the built infant: MuJoCo model, MJX model, indices, crawl state."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+from mjx_infant import body as body_lib
+from mjx_infant import config as config_lib
+from mjx_infant import touch as touch_lib
+from mjx_infant.floor import FloorConfig
+
+
+@dataclass(frozen=True)
+class Config:
+    body: body_lib.BodyConfig = body_lib.BodyConfig()
+    posture: body_lib.PostureConfig = body_lib.PostureConfig()
+    floor: FloorConfig = FloorConfig()
+    sim: body_lib.SimConfig = body_lib.SimConfig()
+
+
+def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:
+    """A Config from a YAML file (None: the defaults) and `key=value` overrides."""
+    return config_lib.load(Config, path, overrides)
+
+
+@dataclass(frozen=True)
+class Infant:
+    config: Config
+    model: mujoco.MjModel
+    mjx_model: mjx.Model
+    idx: body_lib.Indices
+    touch: touch_lib.Touch
+    qpos0: np.ndarray  # the crawl posture
+
+    def crawl_data(self) -> mjx.Data:
+        """An MJX state at rest in the crawl posture."""
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.qpos0
+        mujoco.mj_forward(self.model, data)
+        return mjx.put_data(self.model, data)
+
+
+def build(config: Config = Config()) -> Infant:
+    model = body_lib.build_model(config.body, config.floor, config.sim)
+    mjx_model = mjx.put_model(model)
+    idx = body_lib.indices(model)
+    return Infant(config=config, model=model, mjx_model=mjx_model, idx=idx, touch=touch_lib.make(mjx_model, idx),
+                  qpos0=body_lib.crawl_qpos(model, config.body, config.posture))
+
+
+HOLD_KP, HOLD_KD = 30.0, 0.6  # a PD hold that keeps the crawl posture (N m/rad, N m s/rad)
+
+
+def settle(infant: Infant, seconds: float = 1.0) -> mujoco.MjData:
+    """MuJoCo C state after `seconds` under a PD hold of the crawl posture; its `ctrl` holds the
+    last hold torques (gravity and the floor's resting forces balanced)."""
+    m = infant.model
+    data = mujoco.MjData(m)
+    data.qpos[:] = infant.qpos0
+    target, lim = infant.qpos0[infant.idx.qpos], m.actuator_ctrlrange[:, 1]
+    for _ in range(int(round(seconds / m.opt.timestep))):
+        tau = HOLD_KP * (target - data.qpos[infant.idx.qpos]) - HOLD_KD * data.qvel[infant.idx.dof]
+        data.ctrl[:] = np.clip(tau, -lim, lim)
+        mujoco.mj_step(m, data)
+    return data
