@@ -53,6 +53,40 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    import json
+
+    import jax
+    import numpy as np
+    import yaml
+
+    from mjx_infant import body, config as config_lib, infant, params as params_lib, rollout
+
+    overrides = list(args.overrides) + ([f"episode.seconds={args.seconds}"] if args.seconds is not None else [])
+    cfg = infant.load(args.config, overrides)
+    space = params_lib.space(cfg.params)
+    p = space.load(args.params) if args.params else space.from_unit(jax.numpy.full(space.size, 0.5))
+    out = Path(args.out)
+    if out.exists() and any(out.iterdir()) and not args.force:
+        raise ConfigError(f"{out} exists and is not empty; pass --force to overwrite its files")
+    inf = infant.build(cfg)
+    run, _ = rollout.make_rollout(inf, space, cfg.episode, cfg.gait, cfg.reflex, traces=True)
+    print(f"simulating {cfg.episode.seconds:g} s (compiling first, tens of seconds on CPU) ...", flush=True)
+    result = jax.jit(run)(p, jax.random.key(args.seed))
+    terms = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in result.terms._asdict().items()}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "terms.json").write_text(json.dumps(terms, indent=2) + "\n")
+    (out / "params.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
+    (out / "config.yaml").write_text(yaml.safe_dump(config_lib.to_dict(cfg), sort_keys=False))
+    np.savez_compressed(out / "traces.npz", **{k: np.asarray(v) for k, v in result.traces._asdict().items()},
+                        joint_names=np.asarray(body.JOINT_NAMES), limb_names=np.asarray(body.LIMBS))
+    status = "fell at %.2f s" % terms["fall_time"] if terms["fell"] else "did not fall"
+    if terms["nonfinite"]:
+        status += ", state became non-finite at %.2f s" % terms["nonfinite_time"]
+    print(f"forward {terms['forward']:.3f} m, {status}; wrote terms.json, params.json, config.yaml, traces.npz to {out}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mjx-infant", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -72,6 +106,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--c-batch", type=int, nargs="+", default=None, help="batch sizes for C (default: --batch)")
     p.add_argument("--append", default=None, metavar="FILE", help="append the markdown report to FILE")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("simulate", help="one rollout with traces: terms.json and traces.npz")
+    _config_args(p)
+    p.add_argument("--params", default=None, help="parameter JSON (default: the middle of every bound)")
+    p.add_argument("--seconds", type=float, default=None, help="episode length (overrides episode.seconds)")
+    p.add_argument("--seed", type=int, default=0, help="PRNG seed of the initial-state noise")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--force", action="store_true", help="overwrite files in a non-empty output folder")
+    p.set_defaults(func=cmd_simulate)
 
     args = parser.parse_args(argv)
     if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:

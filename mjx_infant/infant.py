@@ -11,7 +11,10 @@ from mujoco import mjx
 from mjx_infant import body as body_lib
 from mjx_infant import config as config_lib
 from mjx_infant import touch as touch_lib
+from mjx_infant.control import GaitConfig, ReflexConfig
 from mjx_infant.floor import FloorConfig
+from mjx_infant.params import ParamsConfig
+from mjx_infant.rollout import EpisodeConfig
 
 
 @dataclass(frozen=True)
@@ -20,6 +23,10 @@ class Config:
     posture: body_lib.PostureConfig = body_lib.PostureConfig()
     floor: FloorConfig = FloorConfig()
     sim: body_lib.SimConfig = body_lib.SimConfig()
+    params: ParamsConfig = ParamsConfig()
+    gait: GaitConfig = GaitConfig()
+    reflex: ReflexConfig = ReflexConfig()
+    episode: EpisodeConfig = EpisodeConfig()
 
 
 def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:
