@@ -7,6 +7,7 @@ the whole measurement. Compile time is reported apart from the steady-state rate
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import os
 import platform
@@ -72,6 +73,31 @@ def bench_mjx(infant: infant_lib.Infant, batch: int, steps: int, repeats: int = 
     return Row("mjx", batch, steps, best, max(first - best, 0.0))
 
 
+def bench_rollout(infant: infant_lib.Infant, batch: int, steps: int, repeats: int = 3) -> Row:
+    """Closed-loop rollouts (CPG + IK + PD + reflex + MJX) of `batch` random parameter sets."""
+    from mjx_infant import params as params_lib, rollout
+
+    cfg = infant.config
+    sub = cfg.episode.control_substeps
+    episode = dataclasses.replace(cfg.episode, seconds=steps * infant.model.opt.timestep)
+    space = params_lib.space(cfg.params)
+    run, _ = rollout.make_rollout(infant, space, episode, cfg.gait, cfg.reflex)
+    u = jax.random.uniform(jax.random.key(0), (batch, space.size), minval=0.3, maxval=0.7)
+    p = jax.vmap(space.from_unit)(u)
+    keys = jax.random.split(jax.random.key(1), batch)
+    f = jax.jit(jax.vmap(run))
+    t0 = time.perf_counter()
+    jax.block_until_ready(f(p, keys))
+    first = time.perf_counter() - t0
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        jax.block_until_ready(f(p, keys))
+        times.append(time.perf_counter() - t0)
+    best = min(times)
+    return Row("closed loop", batch, (steps // sub) * sub, best, max(first - best, 0.0))
+
+
 def bench_c(infant: infant_lib.Infant, batch: int, steps: int, nthread: int, repeats: int = 3) -> Row:
     qpos, qvel, ctrl = start_states(infant, batch)
     m = infant.model
@@ -108,7 +134,7 @@ def machine() -> str:
 def table(rows: list[Row]) -> str:
     lines = ["| engine | batch | steps | steady s | steps/s | compile s |", "|---|---:|---:|---:|---:|---:|"]
     for r in rows:
-        comp = f"{r.compile_seconds:.1f}" if r.engine == "mjx" else "-"
+        comp = "-" if r.engine.startswith("mujoco C") else f"{r.compile_seconds:.1f}"
         lines.append(f"| {r.engine} | {r.batch} | {r.steps} | {r.seconds:.3f} | {r.steps_per_second:,.0f} | {comp} |")
     return "\n".join(lines)
 

@@ -39,6 +39,9 @@ def cmd_bench(args) -> int:
     for b in args.batch:
         rows.append(bench.bench_mjx(inf, b, args.steps, args.repeats))
         print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
+    for b in args.closed_loop or []:
+        rows.append(bench.bench_rollout(inf, b, args.steps, args.repeats))
+        print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
     if args.c_threads != 0:
         threads = args.c_threads if args.c_threads > 0 else os.cpu_count()
         for b in args.c_batch or args.batch:
@@ -104,6 +107,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--repeats", type=int, default=3, help="timed repeats after the compile call (best is kept)")
     p.add_argument("--c-threads", type=int, default=-1, help="MuJoCo C threads (-1: all cores, 0: skip C)")
     p.add_argument("--c-batch", type=int, nargs="+", default=None, help="batch sizes for C (default: --batch)")
+    p.add_argument("--closed-loop", type=int, nargs="+", default=None, metavar="BATCH",
+                   help="also time closed-loop rollouts (CPG, IK, PD, reflex, MJX) at these population sizes")
     p.add_argument("--append", default=None, metavar="FILE", help="append the markdown report to FILE")
     p.set_defaults(func=cmd_bench)
 
