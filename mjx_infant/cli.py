@@ -90,6 +90,18 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_develop(args) -> int:
+    from mjx_infant import job
+
+    return job.start(args.config, args.overrides, args.run_dir, args.overwrite)
+
+
+def cmd_resume(args) -> int:
+    from mjx_infant import job
+
+    return job.resume(args.run_dir)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mjx-infant", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -120,6 +132,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--force", action="store_true", help="overwrite files in a non-empty output folder")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("develop", help="developmental simulated annealing through the stage schedule")
+    p.add_argument("config", help="YAML config, e.g. configs/quick.yaml")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value (repeatable)")
+    p.add_argument("--run-dir", default=None, help="run folder (default: runs/<config>-<time>)")
+    p.add_argument("--overwrite", action="store_true", help="start an existing run folder again from scratch")
+    p.set_defaults(func=cmd_develop)
+
+    p = sub.add_parser("resume", help="continue a stopped develop run from its last checkpoint")
+    p.add_argument("run_dir")
+    p.set_defaults(func=cmd_resume)
 
     args = parser.parse_args(argv)
     if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:

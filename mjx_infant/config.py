@@ -99,7 +99,12 @@ def from_dict(cls, data: dict | None, *, source: str | None = None, prefix: str 
     for name, f in fields.items():
         key = f"{prefix}.{name}" if prefix else name
         if name in data:
-            kwargs[name] = _convert(data[name], hints[name], key, source, f.metadata)
+            value = data[name]
+            default = f.default if f.default is not dataclasses.MISSING else None
+            if dataclasses.is_dataclass(hints[name]) and isinstance(value, dict) and default is not None:
+                # A partial mapping overrides the section's own defaults, not the class's.
+                value = _merge(to_dict(default), value)
+            kwargs[name] = _convert(value, hints[name], key, source, f.metadata)
     obj = cls(**kwargs)
     check = getattr(obj, "check", None)
     if check is not None:
@@ -108,6 +113,13 @@ def from_dict(cls, data: dict | None, *, source: str | None = None, prefix: str 
         except ConfigError as e:
             raise ConfigError(f"{_where(prefix or '<root>', source)}: {e}") from None
     return obj
+
+
+def _merge(base: dict, update: dict) -> dict:
+    out = dict(base)
+    for k, v in update.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
 
 
 def to_dict(obj) -> Any:

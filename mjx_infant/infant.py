@@ -12,9 +12,12 @@ from mjx_infant import body as body_lib
 from mjx_infant import config as config_lib
 from mjx_infant import touch as touch_lib
 from mjx_infant.control import GaitConfig, ReflexConfig
+from mjx_infant.develop import AnnealConfig, RunConfig
 from mjx_infant.floor import FloorConfig
+from mjx_infant.objective import ObjectiveConfig
 from mjx_infant.params import ParamsConfig
 from mjx_infant.rollout import EpisodeConfig
+from mjx_infant.schedule import ScheduleConfig
 
 
 @dataclass(frozen=True)
@@ -27,6 +30,10 @@ class Config:
     gait: GaitConfig = GaitConfig()
     reflex: ReflexConfig = ReflexConfig()
     episode: EpisodeConfig = EpisodeConfig()
+    objective: ObjectiveConfig = ObjectiveConfig()
+    schedule: ScheduleConfig = ScheduleConfig()
+    anneal: AnnealConfig = AnnealConfig()
+    run: RunConfig = RunConfig()
 
 
 def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:

@@ -1,0 +1,139 @@
+"""Developmental annealing as pure functions: `make_run(infant, config)` gives `init(key)` and
+`chunk(state)`, a `lax.scan` over SA iterations that evaluates the whole population with one
+`vmap(rollout)` per iteration, under the stage schedule.
+
+Each chain keeps the objective *terms* of its current and best points, not only their costs (as
+the annealer's `aux`, which travels with the points through acceptance and replica exchange): at
+every iteration both costs are recomputed from the stored terms under that iteration's weights
+(`Annealer.recost`) before the Metropolis test, so a change of alpha/beta between stages never
+compares costs measured under two objectives.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_infant import anneal, objective, params as params_lib, rollout, schedule as schedule_lib
+from mjx_infant.config import ConfigError, param
+
+
+@dataclass(frozen=True)
+class AnnealConfig:
+    population: int = param(64, lo=1, doc="SA chains (or walkers, or tempering rungs)")
+    mode: str = param("chains", choices=("chains", "walkers", "tempering"))
+    seed: int = param(0, lo=0)
+    t0: float = param(1.0, lo=0, lo_open=True, doc="initial temperature (in units of U)")
+    cooling: float = param(0.99, lo=0, lo_open=True, hi=1.0, doc="geometric cooling per iteration")
+    t_min: float = param(1e-3, lo=0, lo_open=True)
+    sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
+    sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
+    sigma_max: float = param(0.3, lo=0, lo_open=True, hi=1.0)
+    target_accept: float = param(0.3, lo=0.01, hi=0.99)
+    adapt_rate: float = param(0.05, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
+    reheat: float = param(3.0, lo=1.0, doc="temperature factor at each stage change (1: none)")
+    ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
+    initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
+    init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords)")
+
+    def check(self):
+        if not self.sigma_min <= self.sigma0 <= self.sigma_max:
+            raise ConfigError(f"sigma0 {self.sigma0} must lie in [sigma_min {self.sigma_min}, sigma_max {self.sigma_max}]")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    chunk: int = param(5, lo=1, doc="SA iterations per jitted lax.scan chunk")
+    checkpoint_every: int = param(10, lo=1, doc="iterations between checkpoints (a multiple of chunk)")
+    keep_checkpoints: int = param(3, lo=1)
+    compile_cache: str = param("~/.cache/mjx_infant/jax", doc="jax persistent compilation cache ('': off)")
+
+
+class Run(NamedTuple):
+    """What `make_run` returns: pure functions plus the static pieces the job loop needs."""
+
+    init: callable
+    chunk: callable
+    space: params_lib.Space
+    schedule: schedule_lib.Schedule
+    annealer: anneal.Annealer
+    steps_per_rollout: int
+
+
+def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
+    f = jnp.float32
+    return anneal.SAParams(t0=f(cfg.t0), cooling=f(cfg.cooling), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
+                           sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
+                           target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate), reheat=f(cfg.reheat))
+
+
+def make_run(infant, config, chunk_size: int, x0: np.ndarray | None = None) -> Run:
+    """`config` is the whole `infant.Config`; `x0` (n,) the unit-space start (default: the middle)."""
+    a = config.anneal
+    space = params_lib.space(config.params)
+    sched = schedule_lib.make(config.schedule, space)
+    run_one, gait0 = rollout.make_rollout(infant, space, config.episode, config.gait, config.reflex)
+    evaluate = jax.vmap(run_one, in_axes=(0, 0, None))
+    annealer = anneal.Annealer(pop_size=a.population, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio)
+    sap = sa_params(a)
+    obj = config.objective
+    start = jnp.full(space.size, 0.5, jnp.float32) if x0 is None else jnp.asarray(x0, jnp.float32)
+    steps = int(round(config.episode.seconds / (infant.model.opt.timestep * config.episode.control_substeps)))
+    steps *= config.episode.control_substeps
+    rollout_key = jax.random.fold_in(jax.random.key(a.seed), 1)  # initial-state noise: fold_in(iteration)
+
+    def evaluate_at(x, it, key, point):
+        g = gait0._replace(reflex_extensor=gait0.reflex_extensor * point.reflex,
+                           reflex_flexor=gait0.reflex_flexor * point.reflex)
+        keys = jax.random.split(jax.random.fold_in(key, it), a.population)
+        return evaluate(jax.vmap(space.from_unit)(x), keys, g).terms
+
+    def weights_at(point):
+        return objective.weights(point.alpha_fraction, point.eye, obj.w)
+
+    def init(key):
+        k_start, k_sa, k_eval = jax.random.split(key, 3)
+        x = anneal.reflect(start + a.init_spread * jax.random.normal(k_start, (a.population, space.size)))
+        point = sched.at(0)
+        terms = evaluate_at(x, 0, k_eval, point)
+        f = objective.cost(terms, weights_at(point), obj)
+        return annealer.init(k_sa, x, f, sap, aux0=terms)
+
+    def step(state: anneal.SAState, _):
+        it = state.iteration
+        point = sched.at(it)
+        wt = weights_at(point)
+        state = annealer.recost(state, objective.cost(state.aux, wt, obj), objective.cost(state.best_aux, wt, obj))
+        state, proposals = annealer.ask(state, sap, point.mask)
+        terms = evaluate_at(proposals, it, rollout_key, point)
+        f_new = objective.cost(terms, wt, obj)
+        state = annealer.tell(state, proposals, f_new, sap, reheat=point.stage_start & (a.reheat > 1.0), aux_new=terms)
+        return state, _metrics(it, point, wt, state, f_new, terms)
+
+    def chunk(state: anneal.SAState):
+        return jax.lax.scan(step, state, None, length=chunk_size)
+
+    return Run(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps)
+
+
+def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms):
+    best = jnp.argmin(sa.best_f)
+    out = {
+        "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye,
+        "temperature": jnp.mean(sa.temperature), "sigma": jnp.mean(sa.sigma),
+        "acceptance": jnp.mean(sa.accepted.astype(jnp.float32)),
+        "best_U": sa.best_f[best], "best_x": sa.best_x[best],
+        "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
+        "current_U_mean": jnp.mean(sa.f),
+    }
+    for name, leaf in zip(rollout.Terms._fields, terms):
+        leaf = leaf.astype(jnp.float32)
+        out[f"{name}_mean"] = jnp.mean(leaf)
+        out[f"{name}_min"] = jnp.min(leaf)
+        out[f"{name}_max"] = jnp.max(leaf)
+    for name, leaf in zip(rollout.Terms._fields, sa.best_aux):
+        out[f"best_{name}"] = leaf[best].astype(jnp.float32)
+    return out

@@ -1,0 +1,297 @@
+"""The simulated-annealing core of `anneal`: optimisation, Metropolis statistics, reflection, modes, recost."""
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from mjx_infant.anneal import Annealer, SAParams, SAState, reflect
+
+# the strategy object is static (hashable), so the unbound methods jit with it as a static argument
+init = jax.jit(Annealer.init, static_argnums=0)
+ask = jax.jit(Annealer.ask, static_argnums=0)
+tell = jax.jit(Annealer.tell, static_argnums=0)
+recost = jax.jit(Annealer.recost, static_argnums=0)
+
+
+def params_for(annealer, **kw):
+    return annealer.default_params()._replace(**{k: jnp.asarray(v) for k, v in kw.items()})
+
+
+def make_run(annealer, params, cost, iters, mask_fn=None):
+    """jit(key, x0 -> final state) of `iters` ask/cost/tell steps under lax.scan."""
+    def step(state, _):
+        mask = None if mask_fn is None else mask_fn(state.iteration)
+        state, x_new = ask(annealer, state, params, mask)
+        return tell(annealer, state, x_new, cost(x_new), params), None
+
+    @jax.jit
+    def run(key, x0):
+        x0 = jnp.broadcast_to(x0, (annealer.pop_size, annealer.num_dims))
+        state = init(annealer, key, x0, cost(x0), params)
+        return jax.lax.scan(step, state, None, length=iters)[0]
+    return run
+
+
+# --- 1, 2: optimisation ---------------------------------------------------------------------------
+
+def test_shifted_quadratic_reaches_optimum():
+    c = jnp.array([0.2, 0.7, 0.4, 0.9])
+    annealer = Annealer(pop_size=16, num_dims=4)
+    params = params_for(annealer, t0=0.01, cooling=0.995)  # T ends at 0.01 * 0.995**1500 = 5e-6
+    state = make_run(annealer, params, lambda x: jnp.sum((x - c) ** 2, -1), 1500)(
+        jax.random.key(0), jnp.full(4, 0.5))
+    best_x, best_f = Annealer.best(state)
+    # Tolerance 1e-2 (Euclidean), 55x closer than the start (|0.5 - c| = 0.55): at the final
+    # temperature one chain's Boltzmann spread is sqrt(n T / 2) ~ 3e-3, and the best of 16 chains
+    # over the run is closer still (about 6e-4 over seeds 0-4), so 1e-2 leaves a wide margin while
+    # still failing any run that has not converged.
+    assert float(jnp.linalg.norm(best_x - c)) < 1e-2
+    assert float(best_f) == pytest.approx(float(jnp.sum((best_x - c) ** 2)), rel=1e-5)
+    assert np.all(np.asarray(state.best_f) <= np.asarray(state.f))
+
+
+X_STAR = 0.5 + jnp.array([0.03, -0.05, 0.07, -0.02, 0.04])
+
+
+def rastrigin(x):
+    """5-D Rastrigin on [0, 1]^5, global minimum 0 at the interior point X_STAR."""
+    z = 10.24 * (x - X_STAR)
+    return 10.0 * z.shape[-1] + jnp.sum(z ** 2 - 10.0 * jnp.cos(2 * jnp.pi * z), -1)
+
+
+def test_rastrigin_finds_global_basin():
+    annealer = Annealer(pop_size=64, num_dims=5)
+    iters, t_end = 3000, 1e-3
+    params = params_for(annealer, t0=10.0, cooling=(t_end / 10.0) ** (1 / iters), target_accept=0.1)
+    # One coordinate per iteration (the mask cycles through them). With isotropic 5-D steps and
+    # these settings the best of 64 chains reached the global basin in 1 of 12 seeds; with
+    # coordinate moves, 53-60 of the 64 chains end there in each of 12 seeds (best <= 3e-4), so
+    # requiring it of all three runs below is robust.
+    run = make_run(annealer, params, rastrigin, iters,
+                   mask_fn=lambda it: jax.nn.one_hot(it % 5, 5))
+    keys = jax.random.split(jax.random.key(1), 3)
+    x0 = jax.random.uniform(jax.random.key(2), (3, 64, 5))
+    best_f = jax.vmap(run)(keys, x0).best_f.min(axis=1)  # three independent runs
+    # The nearest local minima (one coordinate at z = +-1) cost about 0.995, so a best below 0.5
+    # can only lie in the global basin.
+    assert np.all(np.asarray(best_f) < 0.5), best_f
+
+
+# --- 3: Metropolis statistics ------------------------------------------------------------------
+
+@pytest.mark.parametrize("delta,temperature", [(1.0, 1.0), (0.5, 0.25)])
+def test_metropolis_acceptance_frequency(delta, temperature):
+    P, rounds = 20000, 5
+    annealer = Annealer(pop_size=P, num_dims=1)
+    params = params_for(annealer, t0=temperature, cooling=1.0, adapt_rate=0.0)
+    state = init(annealer, jax.random.key(3), jnp.full(1, 0.5), jnp.zeros(P), params)
+    count = 0
+    for _ in range(rounds):
+        state, x_new = ask(annealer, state, params)
+        state = tell(annealer, state, x_new, state.f + delta, params)  # every proposal is worse by exactly delta
+        count += int(state.accepted.sum())
+    n = P * rounds
+    p = np.exp(-delta / temperature)
+    assert abs(count / n - p) < 4 * np.sqrt(p * (1 - p) / n), (count / n, p)
+    assert np.all(np.asarray(state.temperature) == np.float32(temperature))  # cooling 1
+    assert np.all(np.asarray(state.sigma) == np.float32(params.sigma0))  # adapt_rate 0
+
+
+def test_metropolis_edge_cases():
+    P = 6
+    annealer = Annealer(pop_size=P, num_dims=2)
+    params = params_for(annealer, t0=1e-3)
+    f0 = jnp.array([0.0, 0.0, 0.0, 0.0, jnp.inf, jnp.nan])
+    state = init(annealer, jax.random.key(4), jnp.full(2, 0.5), f0, params)
+    state, x_new = ask(annealer, state, params)
+    f_new = jnp.array([-1.0, jnp.nan, jnp.inf, -jnp.inf, 7.0, 8.0])
+    state = tell(annealer, state, x_new, f_new, params)
+    # improvements always; non-finite never; a finite cost always replaces a non-finite one
+    np.testing.assert_array_equal(np.asarray(state.accepted), [True, False, False, False, True, True])
+    np.testing.assert_array_equal(np.asarray(state.f), [-1.0, 0.0, 0.0, 0.0, 7.0, 8.0])
+    np.testing.assert_array_equal(np.asarray(state.best_f), [-1.0, 0.0, 0.0, 0.0, 7.0, 8.0])
+    np.testing.assert_array_equal(np.asarray(state.best_x[0]), np.asarray(x_new[0]))
+
+
+# --- 4: reflection -------------------------------------------------------------------------------
+
+def test_reflect_folds_like_a_triangle_wave():
+    y = jnp.array([-0.2, 1.3, 2.4, -1.7, 7.25, -7.25, 0.0, 1.0, 0.37])
+    np.testing.assert_allclose(np.asarray(jax.jit(reflect)(y)), [0.2, 0.7, 0.4, 0.3, 0.75, 0.75, 0.0, 1.0, 0.37],
+                               atol=1e-6)
+    inside = jax.random.uniform(jax.random.key(5), (1000,))
+    np.testing.assert_array_equal(np.asarray(jax.jit(reflect)(inside)), np.asarray(inside))  # exact in the box
+
+
+def test_proposals_in_box_masked_exact_and_symmetric():
+    P = 20000
+    # huge steps from the faces and corners: everything folds back into [0, 1]
+    annealer = Annealer(pop_size=P, num_dims=4)
+    params = params_for(annealer, sigma0=3.0)
+    x0 = jnp.tile(jnp.array([[0.0, 1.0, 1e-7, 0.999], [0.3, 0.6, 0.01, 0.5]]), (P // 2, 1))
+    x0 = x0 + jax.random.uniform(jax.random.key(6), x0.shape) * 1e-3 * jnp.array([0, 0, 1, 1])
+    state = init(annealer, jax.random.key(7), x0, jnp.zeros(P), params)
+    mask = jnp.array([1, 0, 1, 0])
+    state2, prop = jax.jit(annealer.ask)(state, params, mask)
+    prop = np.asarray(prop)
+    assert prop.min() >= 0.0 and prop.max() <= 1.0
+    np.testing.assert_array_equal(prop[:, [1, 3]], np.asarray(x0)[:, [1, 3]])  # frozen: bit-identical
+    assert np.mean(prop[:, [0, 2]] != np.asarray(x0)[:, [0, 2]]) > 0.99  # free entries move
+    assert not np.array_equal(np.asarray(jax.random.key_data(state2.key)),
+                              np.asarray(jax.random.key_data(state.key)))  # the key was split
+
+    # from the centre the reflected Gaussian is symmetric: mean step 0, for small and large sigma
+    for sigma in (0.01, 0.4):
+        p = params_for(annealer, sigma0=sigma)
+        _, y = ask(annealer, init(annealer, jax.random.key(8), jnp.full(4, 0.5), jnp.zeros(P), p), p)
+        step = np.asarray(y) - 0.5
+        assert abs(step.mean()) < 4 * step.std() / np.sqrt(step.size), (sigma, step.mean())
+        if sigma == 0.01:  # no folding happens: plain N(0, sigma)
+            assert step.std() == pytest.approx(sigma, rel=0.03)
+
+    # at a face: reflection, not clipping; no mass on the face, mean |N(0, sigma)| = sigma sqrt(2/pi)
+    p = params_for(annealer, sigma0=0.05)
+    _, y = ask(annealer, init(annealer, jax.random.key(9), jnp.zeros(4), jnp.zeros(P), p), p)
+    y = np.asarray(y)
+    assert np.mean(y == 0.0) < 1e-3
+    assert y.mean() == pytest.approx(0.05 * np.sqrt(2 / np.pi), rel=0.03)
+
+
+# --- 5: modes ------------------------------------------------------------------------------------
+
+def _random_tells(annealer, params, reheat_at, reheat_mask, n=6):
+    key = jax.random.key(10)
+    state = init(annealer, key, jnp.full(3, 0.5), jnp.zeros(annealer.pop_size), params)
+    no = jnp.zeros(annealer.pop_size, bool)
+    for k in range(n):
+        state, x_new = ask(annealer, state, params)
+        f_new = jax.random.normal(jax.random.fold_in(key, k), (annealer.pop_size,))
+        heat = jnp.broadcast_to(jnp.asarray(reheat_mask), no.shape) if k == reheat_at else no
+        state = tell(annealer, state, x_new, f_new, params, heat)
+    return state
+
+
+def test_walkers_share_temperature_and_chains_do_not():
+    P, t0, cool, heat = 8, 2.0, 0.9, 3.0
+    reheat_mask = jnp.arange(P) < 3  # asks to reheat only three members
+    for mode in ("walkers", "chains"):
+        annealer = Annealer(pop_size=P, num_dims=3, mode=mode)
+        params = params_for(annealer, t0=t0, cooling=cool, reheat=heat, adapt_rate=0.2)
+        state = _random_tells(annealer, params, reheat_at=2, reheat_mask=reheat_mask)
+        T, sigma = np.asarray(state.temperature), np.asarray(state.sigma)
+        if mode == "walkers":
+            np.testing.assert_allclose(T, t0 * cool ** 6 * heat, rtol=1e-5)  # one temperature, reheated once
+            assert np.all(T == T[0]) and np.all(sigma == sigma[0])
+        else:
+            np.testing.assert_allclose(T, t0 * cool ** 6 * np.where(reheat_mask, heat, 1.0), rtol=1e-5)
+    # reheat=True in "chains" reheats every chain
+    annealer = Annealer(pop_size=P, num_dims=3)
+    params = params_for(annealer, t0=t0, cooling=cool, reheat=heat)
+    state = _random_tells(annealer, params, reheat_at=0, reheat_mask=True, n=1)
+    np.testing.assert_allclose(np.asarray(state.temperature), t0 * heat * cool, rtol=1e-6)
+    # the floor t_min
+    params = params_for(annealer, t0=1.0, cooling=0.1, t_min=0.05)
+    state = _random_tells(annealer, params, reheat_at=-1, reheat_mask=False, n=4)
+    np.testing.assert_allclose(np.asarray(state.temperature), 0.05, rtol=1e-6)
+
+
+def test_tempering_ladder():
+    P, ratio = 5, 2.0
+    annealer = Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=ratio)
+    ladder = ratio ** np.arange(P)
+    params = params_for(annealer, t0=0.5, cooling=0.9, reheat=4.0)
+    state = init(annealer, jax.random.key(11), jnp.full(3, 0.5), jnp.zeros(P), params)
+    np.testing.assert_allclose(np.asarray(state.temperature), 0.5 * ladder, rtol=1e-6)
+    state = _random_tells(annealer, params, reheat_at=1, reheat_mask=True)
+    np.testing.assert_allclose(np.asarray(state.temperature), 0.5 * 0.9 ** 6 * 4.0 * ladder, rtol=1e-5)
+    params = params_for(annealer, t0=1.0, cooling=0.1, t_min=0.05)  # the floor holds the base, not each rung
+    state = _random_tells(annealer, params, reheat_at=-1, reheat_mask=False, n=4)
+    np.testing.assert_allclose(np.asarray(state.temperature), 0.05 * ladder, rtol=1e-5)
+
+
+def _exchange_step(P, f0, iteration):
+    """One tell in "tempering" where no proposal is accepted (f_new = inf), so only exchanges move states."""
+    annealer = Annealer(pop_size=P, num_dims=2, mode="tempering", ladder_ratio=10.0)
+    params = params_for(annealer, t0=1.0, cooling=1.0)
+    x0 = jnp.stack([jnp.full(2, 0.1 * (i + 1)) for i in range(P)])
+    state = init(annealer, jax.random.key(12), x0, jnp.asarray(f0), params)
+    state = state._replace(iteration=jnp.asarray(iteration, jnp.int32))
+    state, x_new = ask(annealer, state, params)
+    new = tell(annealer, state, x_new, jnp.full(P, jnp.inf), params)
+    assert not np.any(np.asarray(new.accepted))
+    np.testing.assert_allclose(np.asarray(new.temperature), 10.0 ** np.arange(P), rtol=1e-6)  # rungs keep theirs
+    return np.asarray(x0), np.asarray(new.x), np.asarray(new.f)
+
+
+def test_tempering_exchange():
+    # the hotter rung (1) holds a much lower cost: (f0 - f1)(1/T0 - 1/T1) = 100 * 0.9 > 0, probability 1
+    x0, x, f = _exchange_step(2, [100.0, 0.0], iteration=0)
+    np.testing.assert_array_equal(x, x0[::-1])
+    np.testing.assert_array_equal(f, [0.0, 100.0])
+    # the colder rung holds the lower cost by far: probability exp(-90), no exchange
+    x0, x, f = _exchange_step(2, [0.0, 100.0], iteration=0)
+    np.testing.assert_array_equal(x, x0)
+    # odd iterations pair (1, 2), (3, 4): rung 0 keeps its state, the others swap
+    x0, x, f = _exchange_step(5, [100.0, 100.0, 0.0, 100.0, 0.0], iteration=1)
+    np.testing.assert_array_equal(f, [100.0, 0.0, 100.0, 0.0, 100.0])
+    np.testing.assert_array_equal(x, x0[[0, 2, 1, 4, 3]])
+    # even iterations pair (0, 1), (2, 3); rung 4 has no partner
+    x0, x, f = _exchange_step(5, [100.0, 0.0, 100.0, 0.0, -5.0], iteration=2)
+    np.testing.assert_array_equal(f, [0.0, 100.0, 0.0, 100.0, -5.0])
+    np.testing.assert_array_equal(x, x0[[1, 0, 3, 2, 4]])
+
+
+# --- 6: recost ------------------------------------------------------------------------------------
+
+def test_recost_replaces_costs_and_changes_acceptance():
+    P = 64
+    annealer = Annealer(pop_size=P, num_dims=2)
+    params = params_for(annealer, t0=1e-3, adapt_rate=0.0)
+    state = init(annealer, jax.random.key(13), jnp.full(2, 0.5), jnp.zeros(P), params)
+    state, x_new = ask(annealer, state, params)
+    f_new = jnp.ones(P)  # worse by 1 at T = 1e-3: never accepted under the old costs
+    assert not np.any(np.asarray(tell(annealer, state, x_new, f_new, params).accepted))
+
+    recosted = jax.jit(annealer.recost)(state, jnp.full(P, 5.0), jnp.full(P, 4.0))
+    np.testing.assert_array_equal(np.asarray(recosted.f), 5.0)
+    np.testing.assert_array_equal(np.asarray(recosted.best_f), 4.0)
+    np.testing.assert_array_equal(np.asarray(recosted.x), np.asarray(state.x))
+    after = tell(annealer, recosted, x_new, f_new, params)
+    assert np.all(np.asarray(after.accepted))  # now every proposal is an improvement
+    np.testing.assert_array_equal(np.asarray(after.best_f), 1.0)
+
+    # without best_f the old best is on another scale: each member's best restarts at its current point
+    state = state._replace(best_f=jnp.full(P, -3.0), best_x=jnp.zeros((P, 2)))
+    reset = recost(annealer, state, jnp.full(P, 2.0))
+    np.testing.assert_array_equal(np.asarray(reset.best_f), 2.0)
+    np.testing.assert_array_equal(np.asarray(reset.best_x), np.asarray(state.x))
+
+
+# --- PyTrees, jit, vmap ----------------------------------------------------------------------------
+
+def test_static_strategy_and_vmapped_sweep():
+    annealer = Annealer(pop_size=4, num_dims=3)
+    assert hash(annealer) == hash(Annealer(pop_size=4, num_dims=3))
+    with pytest.raises(ValueError):
+        Annealer(pop_size=4, num_dims=3, mode="swarm")
+    params = annealer.default_params()
+    assert all(isinstance(leaf, jax.Array) for leaf in params)
+    # a sweep over two initial temperatures and two step sizes, vmapped over SAParams leaves
+    sweep = params._replace(t0=jnp.array([1.0, 0.1]), sigma0=jnp.array([0.2, 0.05]))
+
+    axes = SAParams(*[0 if name in ("t0", "sigma0") else None for name in SAParams._fields])
+
+    def one(p):
+        state = init(annealer, jax.random.key(14), jnp.full(3, 0.5), jnp.zeros(4), p)
+        state, x_new = ask(annealer, state, p)
+        return tell(annealer, state, x_new, jnp.sum(x_new, -1), p)
+
+    out = jax.jit(jax.vmap(one, in_axes=(axes,)))(sweep)
+    assert isinstance(out, SAState) and isinstance(sweep, SAParams)
+    assert out.x.shape == (2, 4, 3) and out.temperature.shape == (2, 4)
+    np.testing.assert_allclose(np.asarray(out.temperature[:, 0]), [0.995, 0.0995], rtol=1e-6)
+    assert out.iteration.dtype == jnp.int32 and np.all(np.asarray(out.iteration) == 1)
+    assert jnp.issubdtype(out.key.dtype, jax.dtypes.prng_key)
+    # a raw uint32 key is accepted too
+    state = init(annealer, jax.random.PRNGKey(0), jnp.full(3, 0.5), jnp.zeros(4), params)
+    assert jnp.issubdtype(state.key.dtype, jax.dtypes.prng_key)
