@@ -93,13 +93,13 @@ def cmd_simulate(args) -> int:
 def cmd_develop(args) -> int:
     from mjx_infant import job
 
-    return job.start(args.config, args.overrides, args.run_dir, args.overwrite)
+    return job.start(args.config, args.overrides, args.run_dir, args.overwrite, args.max_iterations)
 
 
 def cmd_resume(args) -> int:
     from mjx_infant import job
 
-    return job.resume(args.run_dir)
+    return job.resume(args.run_dir, args.max_iterations)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -139,10 +139,14 @@ def main(argv: list[str] | None = None) -> int:
                    help="override a config value (repeatable)")
     p.add_argument("--run-dir", default=None, help="run folder (default: runs/<config>-<time>)")
     p.add_argument("--overwrite", action="store_true", help="start an existing run folder again from scratch")
+    p.add_argument("--max-iterations", type=int, default=None, metavar="N",
+                   help="stop (resumably) after about N iterations, at a chunk boundary")
     p.set_defaults(func=cmd_develop)
 
     p = sub.add_parser("resume", help="continue a stopped develop run from its last checkpoint")
     p.add_argument("run_dir")
+    p.add_argument("--max-iterations", type=int, default=None, metavar="N",
+                   help="stop (resumably) after about N more iterations, at a chunk boundary")
     p.set_defaults(func=cmd_resume)
 
     args = parser.parse_args(argv)

@@ -65,7 +65,8 @@ class _Stop:
             signal.signal(s, h)
 
 
-def start(config_path, overrides: list[str], run_dir: str | None, overwrite: bool) -> int:
+def start(config_path, overrides: list[str], run_dir: str | None, overwrite: bool,
+          max_iterations: int | None = None) -> int:
     cfg = infant_lib.load(config_path, overrides)
     source = str(config_path) if config_path else "defaults"
     _check(cfg, source)
@@ -84,17 +85,17 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_lib.to_dict(cfg), sort_keys=False))
-    return _loop(run_dir, cfg, fresh=True)
+    return _loop(run_dir, cfg, fresh=True, max_iterations=max_iterations)
 
 
-def resume(run_dir: str) -> int:
+def resume(run_dir: str, max_iterations: int | None = None) -> int:
     run_dir = Path(run_dir)
     path = run_dir / "config.yaml"
     if not path.is_file():
         raise ConfigError(f"{run_dir} is not a run folder (no config.yaml)")
     cfg = infant_lib.load(path)
     _check(cfg, str(path))
-    return _loop(run_dir, cfg, fresh=False)
+    return _loop(run_dir, cfg, fresh=False, max_iterations=max_iterations)
 
 
 def _jsonable(v):
@@ -102,7 +103,9 @@ def _jsonable(v):
     return v.item() if v.ndim == 0 else v.tolist()
 
 
-def _loop(run_dir: Path, cfg, fresh: bool) -> int:
+def _loop(run_dir: Path, cfg, fresh: bool, max_iterations: int | None = None) -> int:
+    """Runs chunks until the schedule ends, a signal arrives, or `max_iterations` more are done
+    (rounded up to whole chunks); it always stops at a chunk boundary with a checkpoint."""
     enable_compile_cache(cfg.run.compile_cache)
     inf = infant_lib.build(cfg)
     space = develop.params_lib.space(cfg.params)
@@ -127,6 +130,7 @@ def _loop(run_dir: Path, cfg, fresh: bool) -> int:
         wall = float(meta["wall_seconds"])
         _truncate(metrics_path, int(state.iteration))
     it = int(state.iteration)
+    stop_at = total if max_iterations is None else min(total, it + max_iterations)
     order = run.schedule.order
     steps_per_iter = cfg.anneal.population * run.steps_per_rollout
     bar = tqdm(total=total, initial=it, unit="it", dynamic_ncols=True, desc="develop")
@@ -150,13 +154,14 @@ def _loop(run_dir: Path, cfg, fresh: bool) -> int:
             bar.set_postfix_str(f"stage {order[int(last['stage'])]} | best U {last['best_U']:.3f} | "
                                 f"acc {last['acceptance']:.2f} | T {last['temperature']:.3g} | "
                                 f"{steps_per_iter * cfg.run.chunk / dt:,.0f} steps/s")
-            if it % cfg.run.checkpoint_every == 0 or it >= total or stop.signal is not None:
+            pause = stop.signal is not None or it >= stop_at
+            if it % cfg.run.checkpoint_every == 0 or it >= total or pause:
                 ckpts.save(it, state, {"iteration": it, "wall_seconds": wall})
                 _write_results(run_dir, space, run, state, it, total, wall)
-            if stop.signal is not None and it < total:
+            if pause and it < total:
                 tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with "
                            f"`mjx-infant resume {run_dir}`")
-                code = 128 + stop.signal
+                code = 128 + stop.signal if stop.signal is not None else 0
                 break
     bar.close()
     ckpts.close()

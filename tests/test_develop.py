@@ -1,0 +1,119 @@
+"""The develop job end to end: resume equality (three ways), metrics continuity, refusals."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mjx_infant import ConfigError, cli
+
+ROOT = Path(__file__).parents[1]
+# 4 chains, 0.6 s episodes, 4 stages x 2 iterations, a chunk of 2, a checkpoint every 2.
+TINY = ["anneal.population=4", "episode.seconds=0.6", "schedule.stages.tones.iterations=2",
+        "schedule.stages.primitive.iterations=2", "schedule.stages.efficient.iterations=2",
+        "schedule.stages.bipedal.iterations=2", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"]
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("jax-cache"))
+
+
+def _cmd(*args, cache):
+    sets = [a for s in TINY + [f"run.compile_cache={cache}"] for a in ("--set", s)]
+    return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *( [str(ROOT / "configs/quick.yaml")] + sets
+            if args[0] == "develop" else []), *args[1:]]
+
+
+def _run(*args, cache, check=True):
+    out = subprocess.run(_cmd(*args, cache=cache), cwd=ROOT, capture_output=True, text=True, timeout=600)
+    if check and out.returncode != 0:
+        raise AssertionError(f"{args} exited {out.returncode}:\n{out.stderr[-3000:]}")
+    return out
+
+
+def _results(run):
+    summary = json.loads((run / "summary.json").read_text())
+    metrics = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    return summary, metrics
+
+
+def _same(a, b):
+    (sa, ma), (sb, mb) = _results(a), _results(b)
+    assert [m["iteration"] for m in mb] == list(range(8))  # no iteration repeated or lost
+    assert ma == mb  # every metric of every iteration, bit for bit (JSON keeps full float precision)
+    for k in ("best_U", "best_terms", "best_params", "iterations_done", "finished"):
+        assert sa[k] == sb[k], k
+    assert (a / "best_params.json").read_text() == (b / "best_params.json").read_text()
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, cache):
+    run = tmp_path_factory.mktemp("ref") / "run"
+    _run("develop", "--run-dir", str(run), cache=cache)
+    return run
+
+
+def test_uninterrupted_run_folder(reference):
+    summary, metrics = _results(reference)
+    assert summary["finished"] and summary["iterations_done"] == 8
+    assert [m["stage_name"] for m in metrics] == ["tones"] * 2 + ["primitive"] * 2 + ["efficient"] * 2 + ["bipedal"] * 2
+    assert {"alpha", "beta", "temperature", "acceptance", "best_U", "U_mean", "U_std", "forward_mean",
+            "power_mean", "tracking_mean", "best_params"} <= set(metrics[0])
+    assert metrics[0]["alpha"] > metrics[-1]["alpha"]  # alpha >> beta early, alpha << beta late
+    params = reference / "best_params.json"
+    assert cli.main(["simulate", "--params", str(params), "--seconds", "0.2", "--out", str(reference / "sim")]) == 0
+    for name in ("config.yaml", "checkpoints"):
+        assert (reference / name).exists()
+
+
+def test_resume_at_chunk_boundary(reference, tmp_path, cache):
+    run = tmp_path / "run"
+    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache)
+    assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
+    _run("resume", str(run), cache=cache)
+    _same(reference, run)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, sig):
+    run = tmp_path / "run"
+    proc = subprocess.Popen(_cmd("develop", "--run-dir", str(run), cache=cache), cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    metrics = run / "metrics.jsonl"
+    deadline = time.time() + 300
+    # Wait until the third iteration has been logged: the second chunk is done, the third in flight.
+    while time.time() < deadline and proc.poll() is None:
+        if metrics.exists() and len(metrics.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    os.kill(proc.pid, sig)
+    code = proc.wait(timeout=300)
+    assert code == (128 + sig if sig == signal.SIGTERM else -sig)
+    summary = json.loads((run / "summary.json").read_text())
+    assert not summary["finished"]
+    _run("resume", str(run), cache=cache)
+    _same(reference, run)
+
+
+def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
+    assert cli.main(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(reference)]) == 2
+    assert "already exists" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["develop"])
+    bad = tmp_path / "bad.yaml"
+    for text, message in [("anneal:\n  populaton: 3\n", "'anneal.populaton' in .*bad.yaml.*unknown key"),
+                          ("anneal:\n  cooling: 1.5\n", "'anneal.cooling' in .*bad.yaml.*<= 1.0"),
+                          ("anneal:\n  mode: greedy\n", "'anneal.mode' in .*bad.yaml.*not one of"),
+                          ("schedule:\n  order: [tones, crawling]\n", "unknown stage 'crawling'"),
+                          ("run:\n  chunk: 3\n", "multiple of run.chunk")]:
+        bad.write_text(text)
+        with pytest.raises(ConfigError, match=message):
+            from mjx_infant import job
+            job.start(bad, [], str(tmp_path / "x"), False)
+    assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())

@@ -1,0 +1,77 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjx_infant
+from mjx_infant import develop, infant as infant_lib, objective, params, rollout, schedule
+
+ROOT = __import__("pathlib").Path(__file__).parents[1]
+
+
+@pytest.fixture(scope="module")
+def quick():
+    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml")
+    sp = params.space(cfg.params)
+    return cfg, sp, schedule.make(cfg.schedule, sp)
+
+
+def test_stages_at_their_breakpoints(quick):
+    cfg, sp, s = quick
+    assert s.total == 20
+    assert [int(s.stage_of(i)) for i in (0, 4, 5, 9, 10, 14, 15, 19, 25)] == [0, 0, 1, 1, 2, 2, 3, 3, 3]
+    starts = [i for i in range(20) if bool(s.at(i).stage_start)]
+    assert starts == [5, 10, 15]
+    ramp = cfg.schedule.ramp
+    alpha = [float(s.at(i).alpha_fraction) for i in (0, 4, 5, 5 + ramp, 10 + ramp, 15)]
+    np.testing.assert_allclose(alpha, [0.9, 0.9, 0.9, 0.5, 0.1, 0.1], atol=1e-6)
+    assert 0.5 < float(s.at(6).alpha_fraction) < 0.9  # inside the ramp
+    assert [float(s.at(i).reflex) for i in (0, 5, 10, 15)] == [0.0, 1.0, 1.0, 1.0]
+    assert [float(s.at(i).eye) for i in (0, 5, 10, 15)] == [0.0, 0.0, 0.0, 1.0]
+
+
+def test_tones_stage_unfreezes_neck_trunk_hips_arms_legs_in_turn(quick):
+    _, sp, s = quick
+    groups = ["neck", "trunk", "hips", "arms", "legs"]
+    for i, g in enumerate(groups):  # 5 tones iterations, one more group each
+        expected = sp.group_mask(tuple(f"gains:{x}" for x in groups[: i + 1]))
+        np.testing.assert_array_equal(s.at(i).mask, expected)
+    np.testing.assert_array_equal(s.at(5).mask, sp.group_mask(("gains:arms", "gamma", "twist")))
+    assert float(s.at(12).mask.sum()) == sp.size
+
+
+def test_reversed_order_is_a_config_change():
+    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[bipedal, efficient, primitive, tones]"])
+    s = schedule.make(cfg.schedule, params.space(cfg.params))
+    assert s.order == ("bipedal", "efficient", "primitive", "tones")
+    assert float(s.at(0).eye) == 1.0 and float(s.at(19).alpha_fraction) == pytest.approx(0.9)
+
+
+def test_cost_from_stored_terms_follows_the_weights():
+    t = rollout.Terms(tracking=jnp.float32(0.5), forward=jnp.float32(0.2), distance=jnp.float32(0.3),
+                      power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),
+                      fall_time=jnp.float32(1.0), nonfinite=jnp.bool_(False), nonfinite_time=jnp.float32(1.0))
+    cfg = objective.ObjectiveConfig()
+    early = objective.cost(t, objective.weights(0.9, 0.0, 1.0), cfg)
+    late = objective.cost(t, objective.weights(0.1, 0.0, 1.0), cfg)
+    # U = alpha * 0.5/0.5 - beta * 0.2/0.1 + 1 * 50/50
+    np.testing.assert_allclose([early, late], [0.9 - 0.1 * 2 + 1, 0.1 - 0.9 * 2 + 1], rtol=1e-6)
+    fallen = objective.cost(t._replace(fell=jnp.bool_(True)), objective.weights(0.9, 0.0, 1.0), cfg)
+    assert float(fallen - early) == pytest.approx(cfg.fall_penalty)
+
+
+def test_chains_carry_their_terms_across_a_weight_change():
+    overrides = ["anneal.population=3", "episode.seconds=0.1", "schedule.ramp=1"] + [
+        f"schedule.stages.{s}.iterations=1" for s in schedule.STAGES]
+    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml", overrides)
+    run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=4)
+    state, m = jax.jit(run.chunk)(jax.jit(run.init)(jax.random.key(0)))
+    assert len(set(np.round(np.asarray(m["alpha"]), 5))) > 1  # the weights changed within the chunk
+    last = run.schedule.at(3)
+    wt = objective.weights(last.alpha_fraction, last.eye, cfg.objective.w)
+    # Every chain's current cost is its stored terms' cost under the latest weights (to float32
+    # rounding: XLA fuses the in-loop sum differently); under the previous stage's weights it is not.
+    np.testing.assert_allclose(state.f, objective.cost(state.aux, wt, cfg.objective), rtol=1e-6)
+    prev = run.schedule.at(1)
+    old = objective.cost(state.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), cfg.objective)
+    assert np.all(np.abs(np.asarray(old) - np.asarray(state.f)) > 1e-3)
