@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# All GPU measurements in one call: the pins import on the GPU image, then
-# batched MJX physics and closed-loop rollouts versus batch size, and MuJoCo C on the host cores.
+# All GPU measurements in one call: the pins import on the GPU image; batched MJX physics and
+# closed-loop rollouts versus batch size with MuJoCo C on the host cores; SA iterations of the
+# paper's config versus population; peak GPU memory. Each part writes to $OUT as it goes.
 # Run on the device machine from the repo root after installing the wheels (see BENCHMARKS.md).
-set -euo pipefail
+set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}
-python3 -c "import jax, mujoco, optax, orbax.checkpoint, yaml; from mujoco import mjx; print('jax', jax.__version__, jax.devices(), 'mujoco', mujoco.__version__)"
+python3 -c "import jax, mujoco, optax, orbax.checkpoint, yaml, tqdm; from mujoco import mjx; print('jax', jax.__version__, jax.devices(), 'mujoco', mujoco.__version__)" || exit 1
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
-python3 -m mjx_infant.cli bench --batch 1024 4096 16384 32768 --closed-loop 1024 4096 16384 --steps 200 --repeats 2 \
-  --c-batch 1024 4096 --append "$out/bench_gpu.md" &
-pid=$!
-peak=0
-while kill -0 $pid 2>/dev/null; do
-  m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1); [ "$m" -gt "$peak" ] && peak=$m; sleep 1
-done
-wait $pid
-echo "peak GPU memory used: ${peak} MiB" | tee -a "$out/bench_gpu.md"
+( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
+  [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$out/peak_mib.txt"; sleep 1; done ) &
+mon=$!
+timeout 330 python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
+  --c-batch 1024 4096 --append "$out/bench_gpu.md"
+echo "peak GPU memory after bench: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/bench_gpu.md"
+timeout 220 python3 benchmarks/sa_bench.py --population 1024 4096 --out "$out/sa_gpu.md"
+echo "peak GPU memory after SA: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_gpu.md"
+kill $mon

@@ -1,0 +1,65 @@
+"""SA iterations per second of the developmental annealer at several population sizes.
+
+    python benchmarks/sa_bench.py [--config configs/paper.yaml] [--population 256 1024 4096] [--out FILE]
+
+For each population: build the run of the config (its episode length and schedule), time
+`init` (one population evaluation) and the first chunk (compile included), then the steady
+chunks. One SA iteration = one closed-loop rollout of every chain plus the annealer's update.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+
+import mjx_infant
+from mjx_infant import bench, develop
+
+
+def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
+    cfg = mjx_infant.load(config, [f"anneal.population={population}"])
+    run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
+    init, step = jax.jit(run.init), jax.jit(run.chunk)
+    t0 = time.perf_counter()
+    state = jax.block_until_ready(init(jax.random.key(0)))
+    t_init = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    state, _ = jax.block_until_ready(step(state))
+    t_first = time.perf_counter() - t0
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        state, _ = jax.block_until_ready(step(state))
+        times.append(time.perf_counter() - t0)
+    per_iter = min(times) / chunk
+    return {"population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
+            "first_chunk_s": t_first, "s_per_iteration": per_iter,
+            "steps_per_s": population * run.steps_per_rollout / per_iter}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default="configs/paper.yaml")
+    ap.add_argument("--population", type=int, nargs="+", default=[256, 1024, 4096])
+    ap.add_argument("--chunk", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--out", default=None, help="append the markdown table to this file")
+    args = ap.parse_args()
+    lines = [f"Machine: {bench.machine()}. Config: {args.config}.", "",
+             "| population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
+             "SA iterations/s | physics steps/s |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    print("\n".join(lines), flush=True)
+    for p in args.population:
+        r = measure(args.config, p, args.chunk, args.repeats)
+        row = (f"| {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
+               f"{r['s_per_iteration']:.3f} | {1 / r['s_per_iteration']:.2f} | {r['steps_per_s']:,.0f} |")
+        lines.append(row)
+        print(row, flush=True)
+    if args.out:
+        with open(args.out, "a") as f:
+            f.write("\n" + "\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
