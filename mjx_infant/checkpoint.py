@@ -9,7 +9,9 @@ file) is reported and the previous one is used.
 from __future__ import annotations
 
 import logging
+import shutil
 import sys
+import time
 from pathlib import Path
 
 import jax
@@ -43,9 +45,20 @@ class Checkpoints:
                                                                        meta=ocp.args.JsonRestore()))
                 return out.state, dict(out.meta)
             except Exception as e:  # noqa: BLE001 - any failure to read means this step is unusable
+                aside = self._set_aside(s)
                 print(f"mjx-infant: checkpoint step {s} in {self.directory} is unreadable "
-                      f"({type(e).__name__}: {str(e)[:200]}); trying the previous one", file=sys.stderr)
+                      f"({type(e).__name__}: {str(e)[:200]}); moved it to {aside} and trying the previous one",
+                      file=sys.stderr)
         return None
+
+    def _set_aside(self, step: int) -> Path:
+        """Moves an unreadable step out of the manager's folder (kept for inspection, never deleted),
+        so that replaying the run can save that step again."""
+        aside = self.directory.parent / "checkpoints-broken" / f"{step}-{time.strftime('%Y%m%d-%H%M%S')}"
+        aside.parent.mkdir(exist_ok=True)
+        shutil.move(str(self.directory / str(step)), aside)
+        self._manager.reload()
+        return aside
 
     def close(self) -> None:
         self._manager.close()

@@ -117,3 +117,27 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
             from mjx_infant import job
             job.start(bad, [], str(tmp_path / "x"), False)
     assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())
+
+
+def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache):
+    run = tmp_path / "run"
+    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache)
+    steps = sorted(int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit())
+    assert steps[-1] == 6
+    for f in (run / "checkpoints" / "6").rglob("*"):
+        if f.is_file() and f.suffix != ".json" and "metadata" not in f.name:
+            f.write_bytes(b"\0" * 7)  # a committed step whose array data are garbage
+    out = _run("resume", str(run), cache=cache)
+    assert "checkpoint step 6" in out.stderr and "unreadable" in out.stderr
+    _same(reference, run)  # replayed from step 4 to the same end
+
+
+def test_quick_config_end_to_end(tmp_path, cache):
+    run = tmp_path / "quick"
+    cmd = [sys.executable, "-m", "mjx_infant.cli", "develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run),
+           "--set", f"run.compile_cache={cache}"]
+    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, timeout=900)
+    summary, metrics = _results(run)
+    assert summary["finished"] and summary["iterations_done"] == 20 and len(metrics) == 20
+    assert all(map(lambda m: m["best_U"] == m["best_U"], metrics))  # no NaN anywhere in the log
+    assert summary["best_terms"]["forward"] > 0.0  # started from a crawling set: it still crawls
