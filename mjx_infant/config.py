@@ -8,6 +8,7 @@ modules that consume them decide which become array leaves.
 from __future__ import annotations
 
 import dataclasses
+import json
 import typing
 from pathlib import Path
 from typing import Any
@@ -149,14 +150,20 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return data
 
 
-def read_yaml(path: str | Path) -> dict:
+def read_file(path: str | Path, what: str, fmt: str) -> Any:
+    """Parses a YAML or JSON file; a missing or malformed file is a ConfigError naming it."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"config file {path} does not exist")
+        raise ConfigError(f"{what} {path} does not exist")
+    parse, error = {"YAML": (yaml.safe_load, yaml.YAMLError), "JSON": (json.loads, json.JSONDecodeError)}[fmt]
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML: {e}") from None
+        return parse(path.read_text())
+    except error as e:
+        raise ConfigError(f"{path}: not valid {fmt}: {e}") from None
+
+
+def read_yaml(path: str | Path) -> dict:
+    data = read_file(path, "config file", "YAML")
     return {} if data is None else data
 
 

@@ -9,7 +9,6 @@ a log scale, phases and the twist amplitude on a linear one.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_infant import body as body_lib
-from mjx_infant.config import ConfigError, param
+from mjx_infant.config import ConfigError, param, read_file
 
 TWO_PI = 2 * math.pi
 DEV_GROUPS = ("neck", "trunk", "hips", "arms", "legs")  # stage 1 tunes them in this order
@@ -164,14 +163,7 @@ class Space:
         return p
 
     def load(self, path: str | Path) -> Params:
-        path = Path(path)
-        if not path.is_file():
-            raise ConfigError(f"parameter file {path} does not exist")
-        try:
-            data = json.loads(path.read_text())
-        except json.JSONDecodeError as e:
-            raise ConfigError(f"{path}: not valid JSON: {e}") from None
-        return self.from_json(data, str(path))
+        return self.from_json(read_file(path, "parameter file", "JSON"), str(path))
 
 
 def space(config: ParamsConfig = ParamsConfig()) -> Space:

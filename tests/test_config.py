@@ -14,7 +14,8 @@ from mjx_infant import ConfigError, infant
     ("floor.friction=[1, 2]", "'floor.friction'.*expected a number"),
     ("sim.solver_iterations=2.5", "'sim.solver_iterations'.*expected an integer"),
     ("sim.integrator=rk9", "'sim.integrator'.*not one of"),
-    ("body.torque_limits={neck: 1.0}", "torque_limits must name exactly"),
+    ("body.torque_limits={tail: 1.0}", "torque_limits must name exactly"),
+    ("body.torque_limits={neck: -1.0}", "torque_limits.neck: -1.0 must be > 0"),
 ])
 def test_bad_parameters_name_the_key(override, message):
     with pytest.raises(ConfigError, match=message):
@@ -38,3 +39,5 @@ def test_override_changes_the_body():
     cfg = infant.load(None, ["body.head_mass=2.0", "floor.stiffness=2e4"])
     assert cfg.body.head_mass == 2.0 and cfg.floor.stiffness == 2.0e4
     assert cfg.body.total_mass == pytest.approx(10.46)
+    limits = infant.load(None, ["body.torque_limits={neck: 1.0}"]).body.torque_limits
+    assert limits["neck"] == 1.0 and limits["hip"] == mjx_infant.Config().body.torque_limits["hip"]  # a partial map merges
