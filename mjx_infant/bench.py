@@ -21,7 +21,7 @@ import numpy as np
 from mujoco import mjx
 from mujoco import rollout as mj_rollout
 
-from mjx_infant import infant as infant_lib
+from mjx_infant import infant as infant_lib, params as params_lib, rollout
 
 
 @dataclass
@@ -75,8 +75,6 @@ def bench_mjx(infant: infant_lib.Infant, batch: int, steps: int, repeats: int = 
 
 def bench_rollout(infant: infant_lib.Infant, batch: int, steps: int, repeats: int = 3) -> Row:
     """Closed-loop rollouts (CPG + IK + PD + reflex + MJX) of `batch` random parameter sets."""
-    from mjx_infant import params as params_lib, rollout
-
     cfg = infant.config
     sub = cfg.episode.control_substeps
     episode = dataclasses.replace(cfg.episode, seconds=steps * infant.model.opt.timestep)

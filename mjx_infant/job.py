@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -80,8 +81,6 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
                               "it, or pass --overwrite to start it again from scratch")
         for sub in ("metrics.jsonl", "summary.json", "best_params.json", "config.yaml"):
             (run_dir / sub).unlink(missing_ok=True)
-        import shutil
-
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_lib.to_dict(cfg), sort_keys=False))
