@@ -1,5 +1,11 @@
 """mjx_infant: growing crawling in a simulated infant robot (Tsujita & Masuda) with MuJoCo MJX."""
-import jax as _jax
+import os as _os
+
+# Headless rendering by default (EGL works on CPU-only machines through Mesa); mujoco reads this
+# when it is first imported, so it must be set here. An explicit MUJOCO_GL wins.
+_os.environ.setdefault("MUJOCO_GL", "egl")
+
+import jax as _jax  # noqa: E402
 
 # Full-precision matmuls: TF32 on GPUs changes dynamics enough to break CPU/GPU comparisons.
 _jax.config.update("jax_default_matmul_precision", "highest")
@@ -7,5 +13,8 @@ _jax.config.update("jax_default_matmul_precision", "highest")
 from mjx_infant import _quiet  # noqa: E402,F401  (before anything imports mujoco.mjx)
 from mjx_infant.config import ConfigError  # noqa: E402
 from mjx_infant.infant import Config, Infant, build, load  # noqa: E402
+from mjx_infant.develop import make_run  # noqa: E402
+from mjx_infant.rollout import make_rollout  # noqa: E402
+from mjx_infant import analysis, gait  # noqa: E402
 
-__all__ = ["Config", "ConfigError", "Infant", "build", "load"]
+__all__ = ["Config", "ConfigError", "Infant", "build", "load", "make_rollout", "make_run", "analysis", "gait"]

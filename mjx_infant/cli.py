@@ -102,6 +102,33 @@ def cmd_resume(args) -> int:
     return job.resume(args.run_dir, args.max_iterations)
 
 
+def cmd_analyze(args) -> int:
+    from mjx_infant import analysis
+
+    report = analysis.analyze(args.run_dir, seconds=args.seconds)
+    print(f"wrote {report} and {report.parent / 'figures'}/*.png")
+    return 0
+
+
+def cmd_render(args) -> int:
+    from mjx_infant import analysis, render
+
+    out = Path(args.out)
+    if out.suffix not in (".mp4", ".gif"):
+        raise ConfigError(f"--out {out}: the video must end in .mp4 or .gif")
+    if out.exists() and not args.force:
+        raise ConfigError(f"{out} exists; pass --force to overwrite it")
+    run = analysis.load(args.run_dir)
+    inf, sims = analysis.resimulate(run, which=(args.params,), seconds=args.seconds)
+    tr = sims[args.params][1]
+    images = render.frames(inf.model, tr["qpos"], tr["time"], render.at_fps(tr["time"], args.fps),
+                           args.height, args.width)
+    render.write_video(out, images, args.fps)
+    print(f"wrote {out}: {len(images)} frames at {args.fps:g} fps ({len(images) / args.fps:.2f} s), "
+          f"{args.params} parameters of {run.path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="mjx-infant", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -148,6 +175,22 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N more iterations, at a chunk boundary")
     p.set_defaults(func=cmd_resume)
+
+    p = sub.add_parser("analyze", help="gait metrics, the paper's figures and report.md for a run folder")
+    p.add_argument("run_dir")
+    p.add_argument("--seconds", type=float, default=None, help="re-simulation length (default: the run's episode)")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("render", help="a video of the crawl (headless: MUJOCO_GL=egl)")
+    p.add_argument("run_dir")
+    p.add_argument("--params", choices=("best", "initial"), default="best")
+    p.add_argument("--out", required=True, help="crawl.mp4 or crawl.gif")
+    p.add_argument("--seconds", type=float, default=None, help="length (default: the run's episode)")
+    p.add_argument("--fps", type=float, default=30.0)
+    p.add_argument("--height", type=int, default=360)
+    p.add_argument("--width", type=int, default=480)
+    p.add_argument("--force", action="store_true", help="overwrite an existing video")
+    p.set_defaults(func=cmd_render)
 
     args = parser.parse_args(argv)
     if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:
