@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from mjx_infant import checkpoint, config as config_lib, develop, infant as infant_lib
+from mjx_infant import checkpoint, config as config_lib, develop, infant as infant_lib, shard
 from mjx_infant.config import ConfigError
 
 
@@ -113,9 +113,16 @@ def _loop(run_dir: Path, cfg, fresh: bool, max_iterations: int | None = None) ->
     total = run.schedule.total
     ckpts = checkpoint.Checkpoints(run_dir / "checkpoints", keep=cfg.run.keep_checkpoints)
     key = jax.random.key(cfg.anneal.seed)
-    init, chunk = jax.jit(run.init), jax.jit(run.chunk)
+    mesh = shard.mesh(cfg.anneal.population)
+    abstract = jax.eval_shape(run.init, key)
+    state_sh = shard.shardings(abstract, cfg.anneal.population, mesh)
+    # The restore target carries the shardings, so a checkpoint saved on another device count
+    # lands on this one's.
+    target = jax.tree.map(lambda a, sh: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sh), abstract, state_sh)
+    init = jax.jit(run.init, out_shardings=state_sh)
+    chunk = jax.jit(run.chunk, in_shardings=(state_sh,), out_shardings=(state_sh, None))
     metrics_path = run_dir / "metrics.jsonl"
-    restored = None if fresh else ckpts.restore(jax.eval_shape(run.init, key))
+    restored = None if fresh else ckpts.restore(target)
     if restored is None:
         if not fresh:
             tqdm.write(f"mjx-infant: no checkpoint in {run_dir / 'checkpoints'}; starting from iteration 0")

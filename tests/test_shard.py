@@ -1,0 +1,69 @@
+"""The population sharded over 4 simulated CPU devices against 1 device, and checkpoints that
+move between device counts."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).parents[1]
+TINY = ["anneal.population=4", "episode.seconds=0.3", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"] + [
+    f"schedule.stages.{s}.iterations=2" for s in ("tones", "primitive", "efficient", "bipedal")]
+
+
+def _run(args, devices, cache):
+    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}")
+    sets = [a for s in TINY + [f"run.compile_cache={cache}"] for a in ("--set", s)]
+    cmd = [sys.executable, "-m", "mjx_infant.cli", *args]
+    if args[0] == "develop":
+        cmd += sets
+    out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+
+
+def _metrics(run):
+    return [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+
+
+def _close(a, b):
+    """Same decisions, and every number equal to float32 rounding: XLA compiles a different
+    program for 1 chain per device than for 4 on one, so sums may round differently (~1e-7)."""
+    ma, mb = _metrics(a), _metrics(b)
+    assert [m["iteration"] for m in mb] == list(range(8))
+    for x, y in zip(ma, mb):
+        assert x["acceptance"] == y["acceptance"] and x["stage"] == y["stage"]
+        for k, v in x.items():
+            if isinstance(v, float):
+                assert v == pytest.approx(y[k], rel=1e-5, abs=1e-6), k
+    pa = json.loads((a / "best_params.json").read_text())
+    pb = json.loads((b / "best_params.json").read_text())
+    flat = lambda p: np.array([v for x in p.values() for v in (x.values() if isinstance(x, dict) else [x])])  # noqa: E731
+    np.testing.assert_allclose(flat(pa), flat(pb), rtol=1e-5)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")  # shared, so each device count compiles once
+
+
+@pytest.fixture(scope="module")
+def one_device(tmp_path_factory, cache):
+    run = tmp_path_factory.mktemp("one") / "run"
+    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 1, cache)
+    return run
+
+
+def test_four_devices_match_one(one_device, tmp_path, cache):
+    run = tmp_path / "run"
+    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 4, cache)
+    _close(one_device, run)
+
+
+def test_checkpoint_moves_from_four_devices_to_one(one_device, tmp_path, cache):
+    run = tmp_path / "run"
+    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--max-iterations", "4"], 4, cache)
+    _run(["resume", str(run)], 1, cache)
+    _close(one_device, run)
