@@ -24,7 +24,6 @@ from typing import Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 from mujoco import mjx
 
 from mjx_infant import control, cpg, touch

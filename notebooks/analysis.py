@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 
-import mjx_infant
 from mjx_infant import analysis
 
 RUN_DIR = Path(os.environ.get("MJX_INFANT_RUN", "runs/quick"))

@@ -3,7 +3,6 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
-import pytest
 from mujoco import mjx
 
 from mjx_infant import infant as infant_lib, touch

@@ -4,7 +4,6 @@ import json
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pytest
 
 import mjx_infant
 from mjx_infant import cli, infant as infant_lib, params, rollout
