@@ -87,6 +87,8 @@ def gait_metrics(terms: dict, traces: dict, body: body_lib.BodyConfig) -> dict:
 
 # --- figures ------------------------------------------------------------------------------------
 
+LABEL = {"best": "trained (best)", "initial": "untrained (initial params)"}
+
 def _plt():
     import matplotlib
 
@@ -184,7 +186,7 @@ def fig_roll(sims: dict, path: Path):
             ax.legend(fontsize=7)
         ax.set_xlabel("roll angle [rad]")
         ax.set_ylabel("roll rate [rad/s]")
-        ax.set_title(f"{'trained (best)' if name == 'best' else 'untrained (initial params)'} (cf. Fig. {fig_no})")
+        ax.set_title(f"{LABEL[name]} (cf. Fig. {fig_no})")
     fig.suptitle("Torso roll in the phase plane (the axes' ranges differ, as in the paper)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -199,7 +201,7 @@ def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
         tr = sims[name][1]
         ax.plot(tr["time"], tr["limb_force"][:, k], lw=0.8)
         ax.set_ylabel("vertical force [N]")
-        ax.set_title(f"{limb}, {'trained (best)' if name == 'best' else 'untrained (initial params)'} "
+        ax.set_title(f"{limb}, {LABEL[name]} "
                      f"(cf. Fig. {fig_no})", fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
@@ -219,7 +221,7 @@ def fig_gait_diagram(sims: dict, path: Path):
             off = np.flatnonzero(np.diff(np.concatenate([[0], c[:, row].astype(int), [0]])) == -1)
             ax.broken_barh([(t[a], (b - a) * dt) for a, b in zip(on, off)], (row - 0.4, 0.8), color=f"C{row}")
         ax.set_yticks(range(4), body_lib.LIMBS, fontsize=8)
-        ax.set_title("trained (best)" if name == "best" else "untrained (initial params)", fontsize=9)
+        ax.set_title(LABEL[name], fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Hildebrand gait diagram: stance (tip on the floor) per limb")
     fig.tight_layout()
