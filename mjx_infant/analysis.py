@@ -29,8 +29,7 @@ class RunFolder:
         if which == "best":
             return self.space.load(self.path / "best_params.json")
         if which == "initial":
-            init = self.config.anneal.initial
-            return self.space.load(init) if init else self.space.from_unit(np.full(self.space.size, 0.5, np.float32))
+            return self.space.initial(self.config.anneal.initial)
         raise ConfigError(f"--params must be 'best' or 'initial', got {which!r}")
 
 
@@ -98,6 +97,12 @@ def _plt():
     return plt
 
 
+def _save(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _plt().close(fig)
+
+
 def _stage_lines(ax, metrics):
     stages = [m["stage_name"] for m in metrics]
     for i in range(1, len(stages)):
@@ -127,9 +132,7 @@ def fig_gains(run: RunFolder, which: str, path: Path):
     ax.set_title(f"Tuned feedback gains {which.upper()} (paper Fig. {5 if which == 'kp' else 6})")
     _stage_lines(ax, run.metrics)
     ax.legend(fontsize=6, ncol=3, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_phases(run: RunFolder, path: Path):
@@ -148,9 +151,7 @@ def fig_phases(run: RunFolder, path: Path):
     ax.set_title("Phase differences of the oscillators, best chain (paper Fig. 7)")
     _stage_lines(ax, run.metrics)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_objective(run: RunFolder, path: Path):
@@ -168,9 +169,7 @@ def fig_objective(run: RunFolder, path: Path):
     for ax in axes[1]:
         ax.set_xlabel("SA iteration")
     fig.suptitle("Objective and its terms over the iterations (U under each iteration's weights)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_roll(sims: dict, path: Path):
@@ -188,9 +187,7 @@ def fig_roll(sims: dict, path: Path):
         ax.set_ylabel("roll rate [rad/s]")
         ax.set_title(f"{LABEL[name]} (cf. Fig. {fig_no})")
     fig.suptitle("Torso roll in the phase plane (the axes' ranges differ, as in the paper)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
@@ -204,9 +201,7 @@ def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
         ax.set_title(f"{limb}, {LABEL[name]} "
                      f"(cf. Fig. {fig_no})", fontsize=9)
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_gait_diagram(sims: dict, path: Path):
@@ -224,9 +219,7 @@ def fig_gait_diagram(sims: dict, path: Path):
         ax.set_title(LABEL[name], fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Hildebrand gait diagram: stance (tip on the floor) per limb")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def fig_strip(inf, sims: dict, path: Path, name: str):

@@ -162,6 +162,11 @@ class Space:
                 raise ConfigError(f"{source}: '{name}' = {np.asarray(leaf).tolist()} outside its bounds [{lo}, {hi}]")
         return p
 
+    def initial(self, path: str) -> Params:
+        """A run's starting parameters: the file `path` (`anneal.initial`), or with '' the middle of
+        every bound (the same point `develop.make_run` starts from without an x0)."""
+        return self.load(path) if path else self.from_unit(np.full(self.size, 0.5, np.float32))
+
     def load(self, path: str | Path) -> Params:
         return self.from_json(read_file(path, "parameter file", "JSON"), str(path))
 
