@@ -20,17 +20,18 @@ from mjx_infant import bench, develop
 def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
     cfg = mjx_infant.load(config, [f"anneal.population={population}"])
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
+    kn = develop.knobs(cfg, run.space)
     init, step = jax.jit(run.init), jax.jit(run.chunk)
     t0 = time.perf_counter()
-    state = jax.block_until_ready(init(jax.random.key(0)))
+    state = jax.block_until_ready(init(kn))
     t_init = time.perf_counter() - t0
     t0 = time.perf_counter()
-    state, _ = jax.block_until_ready(step(state))
+    state, _ = jax.block_until_ready(step(state, kn))
     t_first = time.perf_counter() - t0
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        state, _ = jax.block_until_ready(step(state))
+        state, _ = jax.block_until_ready(step(state, kn))
         times.append(time.perf_counter() - t0)
     per_iter = min(times) / chunk
     return {"population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,

@@ -39,7 +39,7 @@ def load(run_dir: str | Path) -> RunFolder:
         if not (path / need).is_file():
             raise ConfigError(f"{path} is not a finished-or-checkpointed run folder: {need} is missing")
     cfg = infant_lib.load(path / "config.yaml")
-    metrics = [json.loads(line) for line in (path / "metrics.jsonl").read_text().splitlines() if line]
+    metrics = read_metrics(path / "metrics.jsonl")
     return RunFolder(path=path, config=cfg, metrics=metrics, summary=json.loads((path / "summary.json").read_text()),
                      space=params_lib.space(cfg.params))
 
@@ -54,7 +54,7 @@ def resimulate(run: RunFolder, which=("initial", "best"), seconds: float | None 
     if seconds is not None:
         cfg = config_lib.replace(cfg, episode=config_lib.replace(cfg.episode, seconds=seconds))
     inf = infant_lib.build(cfg)
-    fn, _ = rollout.make_rollout(inf, run.space, cfg.episode, cfg.gait, cfg.reflex, traces=True)
+    fn, _ = rollout.make_rollout(inf, run.space, cfg.episode, traces=True)
     fn = jax.jit(fn)
     out = {}
     for name in which:
@@ -88,7 +88,13 @@ def gait_metrics(terms: dict, traces: dict, body: body_lib.BodyConfig) -> dict:
 
 LABEL = {"best": "trained (best)", "initial": "untrained (initial params)"}
 
-def _plt():
+def read_metrics(path: Path) -> list[dict]:
+    """The rows of a run's metrics.jsonl."""
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line]
+
+
+def pyplot():
+    """matplotlib's pyplot on the headless Agg backend (imported only when a figure is drawn)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,10 +103,10 @@ def _plt():
     return plt
 
 
-def _save(fig, path: Path) -> None:
+def save_figure(fig, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    _plt().close(fig)
+    pyplot().close(fig)
 
 
 def _stage_lines(ax, metrics):
@@ -118,7 +124,7 @@ def _stage_lines(ax, metrics):
 
 
 def fig_gains(run: RunFolder, which: str, path: Path):
-    plt = _plt()
+    plt = pyplot()
     it = [m["iteration"] for m in run.metrics]
     names = run.space.groups
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -132,11 +138,11 @@ def fig_gains(run: RunFolder, which: str, path: Path):
     ax.set_title(f"Tuned feedback gains {which.upper()} (paper Fig. {5 if which == 'kp' else 6})")
     _stage_lines(ax, run.metrics)
     ax.legend(fontsize=6, ncol=3, loc="lower right")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_phases(run: RunFolder, path: Path):
-    plt = _plt()
+    plt = pyplot()
     it = [m["iteration"] for m in run.metrics]
     fig, ax = plt.subplots(figsize=(8, 4))
     for limb in body_lib.LIMBS[1:]:
@@ -151,11 +157,11 @@ def fig_phases(run: RunFolder, path: Path):
     ax.set_title("Phase differences of the oscillators, best chain (paper Fig. 7)")
     _stage_lines(ax, run.metrics)
     ax.legend(fontsize=7)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_objective(run: RunFolder, path: Path):
-    plt = _plt()
+    plt = pyplot()
     it = [m["iteration"] for m in run.metrics]
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     panels = [("U", ["best_U", "U_mean", "U_min"]), ("forward [m]", ["forward_mean", "best_forward"]),
@@ -169,11 +175,11 @@ def fig_objective(run: RunFolder, path: Path):
     for ax in axes[1]:
         ax.set_xlabel("SA iteration")
     fig.suptitle("Objective and its terms over the iterations (U under each iteration's weights)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_roll(sims: dict, path: Path):
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     for ax, (name, fig_no) in zip(axes, (("best", 8), ("initial", 9))):
         tr = sims[name][1]
@@ -187,11 +193,11 @@ def fig_roll(sims: dict, path: Path):
         ax.set_ylabel("roll rate [rad/s]")
         ax.set_title(f"{LABEL[name]} (cf. Fig. {fig_no})")
     fig.suptitle("Torso roll in the phase plane (the axes' ranges differ, as in the paper)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
-    plt = _plt()
+    plt = pyplot()
     k = body_lib.LIMBS.index(limb)
     fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
     for ax, (name, fig_no) in zip(axes, (("best", 12), ("initial", 13))):
@@ -201,11 +207,11 @@ def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
         ax.set_title(f"{limb}, {LABEL[name]} "
                      f"(cf. Fig. {fig_no})", fontsize=9)
     axes[-1].set_xlabel("time [s]")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_gait_diagram(sims: dict, path: Path):
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(9, 4), sharex=True)
     for ax, name in zip(axes, ("best", "initial")):
         tr = sims[name][1]
@@ -219,7 +225,7 @@ def fig_gait_diagram(sims: dict, path: Path):
         ax.set_title(LABEL[name], fontsize=9)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Hildebrand gait diagram: stance (tip on the floor) per limb")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def fig_strip(inf, sims: dict, path: Path, name: str):

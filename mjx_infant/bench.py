@@ -79,7 +79,7 @@ def bench_rollout(infant: infant_lib.Infant, batch: int, steps: int, repeats: in
     sub = cfg.episode.control_substeps
     episode = dataclasses.replace(cfg.episode, seconds=steps * infant.model.opt.timestep)
     space = params_lib.space(cfg.params)
-    run, _ = rollout.make_rollout(infant, space, episode, cfg.gait, cfg.reflex)
+    run, _ = rollout.make_rollout(infant, space, episode)
     u = jax.random.uniform(jax.random.key(0), (batch, space.size), minval=0.3, maxval=0.7)
     p = jax.vmap(space.from_unit)(u)
     keys = jax.random.split(jax.random.key(1), batch)

@@ -51,6 +51,11 @@ class Checkpoints:
                       file=sys.stderr)
         return None
 
+    def discard_after(self, step: int) -> None:
+        for s in self.steps():
+            if s > step:
+                self._manager.delete(s)
+
     def _set_aside(self, step: int) -> Path:
         """Moves an unreadable step out of the manager's folder (kept for inspection, never deleted),
         so that replaying the run can save that step again."""

@@ -73,7 +73,7 @@ def cmd_simulate(args) -> int:
     if out.exists() and any(out.iterdir()) and not args.force:
         raise ConfigError(f"{out} exists and is not empty; pass --force to overwrite its files")
     inf = infant.build(cfg)
-    run, _ = rollout.make_rollout(inf, space, cfg.episode, cfg.gait, cfg.reflex, traces=True)
+    run, _ = rollout.make_rollout(inf, space, cfg.episode, traces=True)
     print(f"simulating {cfg.episode.seconds:g} s (compiling first, tens of seconds on CPU) ...", flush=True)
     result = jax.jit(run)(p, jax.random.key(args.seed))
     terms = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in result.terms._asdict().items()}
@@ -97,9 +97,17 @@ def cmd_develop(args) -> int:
 
 
 def cmd_resume(args) -> int:
-    from mjx_infant import job
+    from mjx_infant import job, sweep
 
+    if sweep.is_sweep(args.run_dir):
+        return sweep.resume(args.run_dir, args.max_iterations)
     return job.resume(args.run_dir, args.max_iterations)
+
+
+def cmd_sweep(args) -> int:
+    from mjx_infant import sweep
+
+    return sweep.start(args.sweep, args.sweep_dir, args.overwrite, args.overrides, args.max_iterations, args.plan)
 
 
 def cmd_analyze(args) -> int:
@@ -170,8 +178,19 @@ def main(argv: list[str] | None = None) -> int:
                    help="stop (resumably) after about N iterations, at a chunk boundary")
     p.set_defaults(func=cmd_develop)
 
-    p = sub.add_parser("resume", help="continue a stopped develop run from its last checkpoint")
-    p.add_argument("run_dir")
+    p = sub.add_parser("sweep", help="a grid of develop runs; numeric axes run as one vmapped program")
+    p.add_argument("sweep", help="sweep YAML, e.g. configs/sweeps/stage_order.yaml")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config value in every point, after the sweep's own (repeatable)")
+    p.add_argument("--sweep-dir", default=None, help="sweep folder (default: runs/sweep-<name>-<time>)")
+    p.add_argument("--overwrite", action="store_true", help="start an existing sweep folder again from scratch")
+    p.add_argument("--max-iterations", type=int, default=None, metavar="N",
+                   help="stop (resumably) after about N iterations of the group in flight")
+    p.add_argument("--plan", action="store_true", help="print the points and their groups, run nothing")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("resume", help="continue a stopped develop run or sweep from its last checkpoint")
+    p.add_argument("run_dir", help="a run folder or a sweep folder")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N more iterations, at a chunk boundary")
     p.set_defaults(func=cmd_resume)

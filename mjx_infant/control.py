@@ -52,8 +52,14 @@ class ReflexConfig:
     time_constant: float = param(0.15, lo=0.01, hi=2.0, doc="tau [s]")
 
 
+@dataclass(frozen=True)
+class ToneConfig:
+    stiffness_scale: float = param(1.0, lo=0.0, lo_open=True, hi=10.0,
+                                   doc="multiplies every K_P and K_D the tones controller applies (1: as tuned)")
+
+
 class Gait(NamedTuple):
-    """The numbers of GaitConfig and ReflexConfig as array leaves, so that sweeps can vmap them."""
+    """The numbers of GaitConfig, ReflexConfig and ToneConfig as array leaves, so sweeps can vmap them."""
 
     omega: jax.Array
     duty: jax.Array
@@ -63,16 +69,17 @@ class Gait(NamedTuple):
     reflex_extensor: jax.Array
     reflex_flexor: jax.Array
     reflex_tau: jax.Array
+    stiffness: jax.Array  # scale of the tuned gains: the joints' stiffness relative to the tuned one
 
 
-def gait(g: GaitConfig, r: ReflexConfig) -> Gait:
+def gait(g: GaitConfig, r: ReflexConfig, t: ToneConfig) -> Gait:
     on = 1.0 if r.enabled else 0.0
     f = jnp.float32
     return Gait(omega=f(2 * np.pi / g.period), duty=f(1 - g.swing_duration / g.period),
                 stride=jnp.asarray([g.arm_stride] * 2 + [g.leg_stride] * 2, f),
                 height=jnp.asarray([g.arm_height] * 2 + [g.leg_height] * 2, f),
                 coupling=f(g.coupling), reflex_extensor=f(on * r.extensor), reflex_flexor=f(on * r.flexor),
-                reflex_tau=f(r.time_constant))
+                reflex_tau=f(r.time_constant), stiffness=f(t.stiffness_scale))
 
 
 def pd(kp, kd, target, q, qd, limit):

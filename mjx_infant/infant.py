@@ -11,7 +11,7 @@ from mujoco import mjx
 from mjx_infant import body as body_lib
 from mjx_infant import config as config_lib
 from mjx_infant import touch as touch_lib
-from mjx_infant.control import GaitConfig, ReflexConfig
+from mjx_infant.control import GaitConfig, ReflexConfig, ToneConfig
 from mjx_infant.develop import AnnealConfig, RunConfig
 from mjx_infant.floor import FloorConfig
 from mjx_infant.objective import ObjectiveConfig
@@ -29,6 +29,7 @@ class Config:
     params: ParamsConfig = ParamsConfig()
     gait: GaitConfig = GaitConfig()
     reflex: ReflexConfig = ReflexConfig()
+    tones: ToneConfig = ToneConfig()
     episode: EpisodeConfig = EpisodeConfig()
     objective: ObjectiveConfig = ObjectiveConfig()
     schedule: ScheduleConfig = ScheduleConfig()

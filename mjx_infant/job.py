@@ -66,15 +66,9 @@ class _Stop:
             signal.signal(s, h)
 
 
-def start(config_path, overrides: list[str], run_dir: str | None, overwrite: bool,
-          max_iterations: int | None = None) -> int:
-    cfg = infant_lib.load(config_path, overrides)
-    source = str(config_path) if config_path else "defaults"
-    _check(cfg, source)
-    if cfg.anneal.initial:  # the run folder's config must not depend on where resume is run from
-        cfg = config_lib.replace(cfg, anneal=config_lib.replace(cfg.anneal, initial=str(Path(cfg.anneal.initial).resolve())))
-    name = Path(config_path).stem if config_path else "default"
-    run_dir = Path(run_dir) if run_dir else Path("runs") / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+def prepare(run_dir: Path, cfg, overwrite: bool) -> None:
+    """Creates a run folder holding the resolved `config.yaml`; an existing one is never
+    overwritten without `overwrite`."""
     if run_dir.exists() and any(run_dir.iterdir()):
         if not overwrite:
             raise ConfigError(f"run folder {run_dir} already exists; use `mjx-infant resume {run_dir}` to continue "
@@ -84,17 +78,36 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(yaml.safe_dump(config_lib.to_dict(cfg), sort_keys=False))
-    return _loop(run_dir, cfg, fresh=True, max_iterations=max_iterations)
 
 
-def resume(run_dir: str, max_iterations: int | None = None) -> int:
-    run_dir = Path(run_dir)
+def resolve(cfg, source: str):
+    """Checks a loaded config and makes it independent of the working directory."""
+    _check(cfg, source)
+    if cfg.anneal.initial:  # the run folder's config must not depend on where resume is run from
+        cfg = config_lib.replace(cfg, anneal=config_lib.replace(cfg.anneal, initial=str(Path(cfg.anneal.initial).resolve())))
+    return cfg
+
+
+def start(config_path, overrides: list[str], run_dir: str | None, overwrite: bool,
+          max_iterations: int | None = None) -> int:
+    cfg = resolve(infant_lib.load(config_path, overrides), str(config_path) if config_path else "defaults")
+    name = Path(config_path).stem if config_path else "default"
+    run_dir = Path(run_dir) if run_dir else Path("runs") / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    prepare(run_dir, cfg, overwrite)
+    return run_group([run_dir], fresh=True, max_iterations=max_iterations)
+
+
+def load_run(run_dir: Path):
     path = run_dir / "config.yaml"
     if not path.is_file():
         raise ConfigError(f"{run_dir} is not a run folder (no config.yaml)")
     cfg = infant_lib.load(path)
     _check(cfg, str(path))
-    return _loop(run_dir, cfg, fresh=False, max_iterations=max_iterations)
+    return cfg
+
+
+def resume(run_dir: str, max_iterations: int | None = None) -> int:
+    return run_group([Path(run_dir)], fresh=False, max_iterations=max_iterations)
 
 
 def _jsonable(v):
@@ -102,78 +115,112 @@ def _jsonable(v):
     return v.item() if v.ndim == 0 else v.tolist()
 
 
-def _loop(run_dir: Path, cfg, fresh: bool, max_iterations: int | None = None) -> int:
-    """Runs chunks until the schedule ends, a signal arrives, or `max_iterations` more are done
-    (rounded up to whole chunks); it always stops at a chunk boundary with a checkpoint."""
+def _restore(ckpts: list[checkpoint.Checkpoints], target):
+    """The newest step that every run of the group can read (a hard kill between two runs' saves
+    leaves them one step apart); steps after it are dropped, since the replay saves them again."""
+    common = set.intersection(*(set(c.steps()) for c in ckpts))
+    for step in sorted(common, reverse=True):
+        got = [c.restore(target, step=step) for c in ckpts]
+        if all(g is not None for g in got):
+            for c in ckpts:
+                c.discard_after(step)
+            return got
+    return None
+
+
+def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop") -> int:
+    """Runs the runs in `run_dirs` (whose configs share a `develop.static_signature`) as one
+    program, vmapped over a leading run axis, until the schedule ends, a signal arrives, or
+    `max_iterations` more are done (rounded up to whole chunks). It always stops at a chunk
+    boundary with a checkpoint in every run folder; each folder is a complete, resumable run."""
+    cfgs = [load_run(d) for d in run_dirs]
+    signature = develop.static_signature(cfgs[0])
+    for d, c in zip(run_dirs[1:], cfgs[1:]):
+        if develop.static_signature(c) != signature:
+            raise ConfigError(f"{d}: its config differs from {run_dirs[0]}'s in a key outside develop.NUMERIC "
+                              "(a shape or structure), so the two cannot run as one program")
+    cfg = cfgs[0]
     enable_compile_cache(cfg.run.compile_cache)
     inf = infant_lib.build(cfg)
-    space = develop.params_lib.space(cfg.params)
-    x0 = np.asarray(space.to_unit(space.load(cfg.anneal.initial))) if cfg.anneal.initial else None
-    run = develop.make_run(inf, cfg, cfg.run.chunk, x0)
-    total = run.schedule.total
-    ckpts = checkpoint.Checkpoints(run_dir / "checkpoints", keep=cfg.run.keep_checkpoints)
-    key = jax.random.key(cfg.anneal.seed)
-    mesh = shard.mesh(cfg.anneal.population)
-    abstract = jax.eval_shape(run.init, key)
-    state_sh = shard.shardings(abstract, cfg.anneal.population, mesh)
+    run = develop.make_run(inf, cfg, cfg.run.chunk)
+    space, total, pop = run.space, run.schedule.total, cfg.anneal.population
+    knobs = jax.tree.map(lambda *xs: jnp.stack(xs), *[develop.knobs(c, space) for c in cfgs])
+    ckpts = [checkpoint.Checkpoints(d / "checkpoints", keep=cfg.run.keep_checkpoints) for d in run_dirs]
+    mesh = shard.mesh(pop)
+    one = jax.eval_shape(run.init, jax.tree.map(lambda k: k[0], knobs))
     # The restore target carries the shardings, so a checkpoint saved on another device count
     # lands on this one's.
-    target = jax.tree.map(lambda a, sh: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sh), abstract, state_sh)
-    init = jax.jit(run.init, out_shardings=state_sh)
-    chunk = jax.jit(run.chunk, in_shardings=(state_sh,), out_shardings=(state_sh, None))
-    metrics_path = run_dir / "metrics.jsonl"
-    restored = None if fresh else ckpts.restore(target)
+    target = jax.tree.map(lambda a, sh: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sh), one,
+                          shard.shardings(one, pop, mesh))
+    state_sh = shard.shardings(jax.eval_shape(jax.vmap(run.init), knobs), pop, mesh, axis=1)
+    init = jax.jit(jax.vmap(run.init), out_shardings=state_sh)
+    chunk = jax.jit(jax.vmap(run.chunk), in_shardings=(state_sh, None), out_shardings=(state_sh, None))
+    restored = None if fresh else _restore(ckpts, target)
     if restored is None:
         if not fresh:
-            tqdm.write(f"mjx-infant: no checkpoint in {run_dir / 'checkpoints'}; starting from iteration 0")
+            tqdm.write(f"mjx-infant: no checkpoint in {run_dirs[0] / 'checkpoints'}"
+                       f"{' (or another run of the group)' if len(run_dirs) > 1 else ''}; starting from iteration 0")
         t0 = time.perf_counter()
-        state = jax.block_until_ready(init(key))
+        state = jax.block_until_ready(init(knobs))
         wall = time.perf_counter() - t0
-        ckpts.save(0, state, {"iteration": 0, "wall_seconds": wall})
-        metrics_path.write_text("")
+        _save(ckpts, state, 0, wall)
+        for d in run_dirs:
+            (d / "metrics.jsonl").write_text("")
     else:
-        state, meta = restored
-        wall = float(meta["wall_seconds"])
-        _truncate(metrics_path, int(state.iteration))
-    it = int(state.iteration)
+        wall = float(restored[0][1]["wall_seconds"])
+        state = jax.device_put(jax.tree.map(lambda *xs: jnp.stack(xs), *[s for s, _ in restored]), state_sh)
+        for d in run_dirs:
+            _truncate(d / "metrics.jsonl", int(state.iteration[0]))
+    it = int(state.iteration[0])
     stop_at = total if max_iterations is None else min(total, it + max_iterations)
-    order = run.schedule.order
-    steps_per_iter = cfg.anneal.population * run.steps_per_rollout
-    bar = tqdm(total=total, initial=it, unit="it", dynamic_ncols=True, desc="develop")
+    steps_per_chunk = len(run_dirs) * pop * run.steps_per_rollout * cfg.run.chunk
+    bar = tqdm(total=total, initial=it, unit="it", dynamic_ncols=True, desc=desc)
     code = 0
-    with _Stop() as stop, open(metrics_path, "a") as log:
+    logs = [open(d / "metrics.jsonl", "a") for d in run_dirs]
+    with _Stop() as stop:
         while it < total:
             t0 = time.perf_counter()
-            state, m = chunk(state)
+            state, m = chunk(state, knobs)
             m = jax.device_get(m)
             dt = time.perf_counter() - t0
             wall += dt
-            for i in range(cfg.run.chunk):
-                row = {k: _jsonable(v[i]) for k, v in m.items() if k != "best_x"}
-                row["stage_name"] = order[row["stage"]]
-                row["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][i])))
-                log.write(json.dumps(row) + "\n")
-            log.flush()
-            it = int(state.iteration)
-            last = {k: float(np.asarray(v[-1])) for k, v in m.items() if k != "best_x"}
+            for r, (log, c) in enumerate(zip(logs, cfgs)):
+                for i in range(cfg.run.chunk):
+                    row = {k: _jsonable(v[r, i]) for k, v in m.items() if k != "best_x"}
+                    row["stage_name"] = c.schedule.order[row["stage"]]
+                    row["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][r, i])))
+                    log.write(json.dumps(row) + "\n")
+                log.flush()
+            it = int(state.iteration[0])
             bar.update(cfg.run.chunk)
-            bar.set_postfix_str(f"stage {order[int(last['stage'])]} | best U {last['best_U']:.3f} | "
-                                f"acc {last['acceptance']:.2f} | T {last['temperature']:.3g} | "
-                                f"{steps_per_iter * cfg.run.chunk / dt:,.0f} steps/s")
+            best = float(np.min(m["best_U"][:, -1]))
+            names = {c.schedule.order[int(s)] for c, s in zip(cfgs, m["stage"][:, -1])}
+            bar.set_postfix_str(f"stage {'/'.join(sorted(names))} | best U {best:.3f} | "
+                                f"acc {float(np.mean(m['acceptance'][:, -1])):.2f} | "
+                                f"T {float(np.mean(m['temperature'][:, -1])):.3g} | {steps_per_chunk / dt:,.0f} steps/s")
             pause = stop.signal is not None or it >= stop_at
             if it % cfg.run.checkpoint_every == 0 or it >= total or pause:
-                ckpts.save(it, state, {"iteration": it, "wall_seconds": wall})
-                _write_results(run_dir, space, run, state, it, total, wall)
+                _save(ckpts, state, it, wall)
+                for r, (d, c) in enumerate(zip(run_dirs, cfgs)):
+                    _write_results(d, space, c.schedule.order, jax.tree.map(lambda a: a[r], state), it, total, wall)
             if pause and it < total:
-                tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with "
-                           f"`mjx-infant resume {run_dir}`")
+                where = run_dirs[0] if len(run_dirs) == 1 else "the sweep folder"
+                tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
                 code = 128 + stop.signal if stop.signal is not None else 0
                 break
+    for log in logs:
+        log.close()
     bar.close()
-    ckpts.close()
-    if it >= total:
-        print(f"done: {total} iterations in {wall:.1f} s; results in {run_dir}")
+    for c in ckpts:
+        c.close()
+    if it >= total and len(run_dirs) == 1:
+        print(f"done: {total} iterations in {wall:.1f} s; results in {run_dirs[0]}")
     return code
+
+
+def _save(ckpts, state, it: int, wall: float) -> None:
+    for r, c in enumerate(ckpts):
+        c.save(it, jax.tree.map(lambda a: a[r], state), {"iteration": it, "wall_seconds": wall})
 
 
 def _truncate(path: Path, iteration: int) -> None:
@@ -184,7 +231,7 @@ def _truncate(path: Path, iteration: int) -> None:
     path.write_text("".join(line + "\n" for line in keep))
 
 
-def _write_results(run_dir: Path, space, run, state, it: int, total: int, wall: float) -> None:
+def _write_results(run_dir: Path, space, order, state, it: int, total: int, wall: float) -> None:
     sa = state
     best = int(np.argmin(np.asarray(sa.best_f)))
     params = space.to_json(space.from_unit(sa.best_x[best]))
@@ -192,7 +239,7 @@ def _write_results(run_dir: Path, space, run, state, it: int, total: int, wall: 
     (run_dir / "best_params.json").write_text(json.dumps(params, indent=2) + "\n")
     summary = {"iterations_done": it, "iterations_total": total, "finished": it >= total,
                "wall_seconds": wall, "best_U": float(sa.best_f[best]), "best_chain": best,
-               "best_terms": terms, "best_params": params, "stages": list(run.schedule.order)}
+               "best_terms": terms, "best_params": params, "stages": list(order)}
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")

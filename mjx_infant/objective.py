@@ -35,6 +35,21 @@ class ObjectiveConfig:
     nonfinite_penalty: float = param(50.0, lo=0)
 
 
+class Scales(NamedTuple):
+    """ObjectiveConfig's numbers (except w, which goes into `Weights`) as array leaves, for sweeps."""
+
+    tracking_ref: jax.Array
+    progress_ref: jax.Array
+    power_ref: jax.Array
+    eye_ref: jax.Array
+    fall_penalty: jax.Array
+    nonfinite_penalty: jax.Array
+
+
+def scales(cfg: ObjectiveConfig) -> Scales:
+    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields))
+
+
 class Weights(NamedTuple):
     alpha: jax.Array
     beta: jax.Array
@@ -48,7 +63,7 @@ def weights(alpha_fraction, eye, w) -> Weights:
     return Weights(alpha=alpha, beta=w - alpha, w=jnp.asarray(w, jnp.float32), eye=jnp.asarray(eye, jnp.float32))
 
 
-def cost(terms: Terms, wt: Weights, cfg: ObjectiveConfig) -> jax.Array:
+def cost(terms: Terms, wt: Weights, cfg: Scales) -> jax.Array:
     """U for one rollout's terms (broadcasts over leading axes)."""
     u = (wt.alpha * terms.tracking / cfg.tracking_ref - wt.beta * terms.forward / cfg.progress_ref
          + wt.w * terms.power / cfg.power_ref - wt.eye * terms.eye_height / cfg.eye_ref)

@@ -83,9 +83,9 @@ def _roll(d: mjx.Data, body_id: int) -> jax.Array:
     return jnp.arctan2(r[2, 1], r[2, 2])
 
 
-def make_rollout(infant, space: Space, episode: EpisodeConfig, gait_cfg: control.GaitConfig,
-                 reflex_cfg: control.ReflexConfig, traces: bool = False) -> tuple[Callable, control.Gait]:
-    """Builds the pure rollout function and the default gait leaves for it."""
+def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = False) -> tuple[Callable, control.Gait]:
+    """Builds the pure rollout function and the default gait leaves for it (from the infant's
+    config: its gait, reflex and tones sections)."""
     m, mx, idx = infant.model, infant.mjx_model, infant.idx
     dt = float(m.opt.timestep)
     dt_ctrl = dt * episode.control_substeps
@@ -96,10 +96,12 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, gait_cfg: control
     upper = m.body("upper_body").id
     eyes = idx.eyes_site
     d_init = infant.crawl_data()
-    default_gait = control.gait(gait_cfg, reflex_cfg)
+    c = infant.config
+    default_gait = control.gait(c.gait, c.reflex, c.tones)
 
     def rollout(p: Params, key: jax.Array, g: control.Gait = default_gait) -> Result:
         kp, kd = space.joint_gains(p)
+        kp, kd = kp * g.stiffness, kd * g.stiffness
         qvel = d_init.qvel.at[didx].add(episode.init_noise * jax.random.normal(key, (len(didx),)))
         d0 = d_init.replace(qvel=qvel)
         x0 = d0.qpos[0]

@@ -62,7 +62,10 @@ class ScheduleConfig:
 
 
 class Point(NamedTuple):
-    """What the schedule says at one iteration."""
+    """What the schedule says at one iteration. Stacked over iterations it is the schedule's
+    `table`: arrays of shape (total, ...), so every number of the schedule (stage order, lengths,
+    alpha values, ramps, masks) is array data and two schedules of the same total length differ
+    only in data (a sweep vmaps over them)."""
 
     stage: jax.Array  # index into `order`
     alpha_fraction: jax.Array
@@ -72,56 +75,48 @@ class Point(NamedTuple):
     stage_start: jax.Array  # bool: first iteration of a stage (after the first)
 
 
+def lookup(table: Point, iteration) -> Point:
+    """The row of `table` at `iteration` (clamped to the last row)."""
+    i = jnp.minimum(iteration, table.stage.shape[0] - 1)
+    return jax.tree.map(lambda col: jnp.asarray(col)[i], table)
+
+
 @dataclass(frozen=True)
 class Schedule:
-    """Static tables built from the config; `at(iteration)` is pure and jittable."""
+    """The stage names (static) and the per-iteration table built from the config."""
 
     order: tuple[str, ...]
-    boundaries: np.ndarray  # (S,) cumulative end iteration of each stage
-    alpha: optax.Schedule
-    eye: np.ndarray  # (S,)
-    reflex: np.ndarray  # (S,)
-    block_ends: np.ndarray  # (B,) end iteration of each mask block
-    masks: np.ndarray  # (B, n)
+    table: Point  # numpy columns, (total, ...)
 
     @property
     def total(self) -> int:
-        return int(self.boundaries[-1])
-
-    def stage_of(self, iteration) -> jax.Array:
-        return jnp.minimum(jnp.searchsorted(jnp.asarray(self.boundaries), iteration, side="right"), len(self.order) - 1)
+        return int(self.table.stage.shape[0])
 
     def at(self, iteration) -> Point:
-        s = self.stage_of(iteration)
-        block = jnp.minimum(jnp.searchsorted(jnp.asarray(self.block_ends), iteration, side="right"),
-                            len(self.block_ends) - 1)
-        starts = jnp.asarray(self.boundaries[:-1])
-        return Point(stage=s, alpha_fraction=self.alpha(iteration), eye=jnp.asarray(self.eye)[s],
-                     reflex=jnp.asarray(self.reflex)[s], mask=jnp.asarray(self.masks)[block],
-                     stage_start=jnp.any(starts == iteration))
+        return lookup(self.table, iteration)
 
 
 def make(cfg: ScheduleConfig, space: Space) -> Schedule:
     stages = [getattr(cfg.stages, name) for name in cfg.order]
     ends = np.cumsum([st.iterations for st in stages])
+    total = int(ends[-1])
     schedules, prev = [], stages[0].alpha
     for st in stages:
         schedules.append(optax.linear_schedule(prev, st.alpha, max(cfg.ramp, 1) if prev != st.alpha else 1))
         prev = st.alpha
     alpha = optax.join_schedules(schedules, [int(e) for e in ends[:-1]])
-    block_ends, masks, start = [], [], 0
+    its = np.arange(total)
+    stage = np.searchsorted(ends, its, side="right")
+    masks, start = np.zeros((total, space.size), np.float32), 0
     for st, end in zip(stages, ends):
-        if st.sequential:
-            k = len(st.groups)
-            cuts = [start + round((end - start) * (j + 1) / k) for j in range(k)]
-            for j, cut in enumerate(cuts):
-                block_ends.append(cut)
-                masks.append(space.group_mask(st.groups[: j + 1]))
-        else:
-            block_ends.append(int(end))
-            masks.append(space.group_mask(st.groups))
+        k = len(st.groups) if st.sequential else 1  # sequential: unfreeze one more group per block
+        cuts = [start + round((end - start) * (j + 1) / k) for j in range(k)]
+        for j, (lo, hi) in enumerate(zip([start] + cuts[:-1], cuts)):
+            masks[lo:hi] = space.group_mask(st.groups[: j + 1] if st.sequential else st.groups)
         start = int(end)
-    return Schedule(order=tuple(cfg.order), boundaries=ends, alpha=alpha,
-                    eye=np.asarray([st.eye for st in stages], np.float32),
-                    reflex=np.asarray([float(st.reflex) for st in stages], np.float32),
-                    block_ends=np.asarray(block_ends), masks=np.stack(masks).astype(np.float32))
+    table = Point(stage=stage.astype(np.int32),
+                  alpha_fraction=np.asarray(jax.vmap(alpha)(its), np.float32),
+                  eye=np.asarray([st.eye for st in stages], np.float32)[stage],
+                  reflex=np.asarray([float(st.reflex) for st in stages], np.float32)[stage],
+                  mask=masks, stage_start=np.isin(its, ends[:-1]))
+    return Schedule(order=tuple(cfg.order), table=table)

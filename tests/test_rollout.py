@@ -15,7 +15,7 @@ def _build(seconds):
     cfg = infant_lib.load(None, [f"episode.seconds={seconds}"])
     inf = mjx_infant.build(cfg)
     sp = params.space(cfg.params)
-    run, _ = rollout.make_rollout(inf, sp, cfg.episode, cfg.gait, cfg.reflex)
+    run, _ = rollout.make_rollout(inf, sp, cfg.episode)
     return sp, run
 
 

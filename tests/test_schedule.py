@@ -19,7 +19,7 @@ def quick():
 def test_stages_at_their_breakpoints(quick):
     cfg, sp, s = quick
     assert s.total == 20
-    assert [int(s.stage_of(i)) for i in (0, 4, 5, 9, 10, 14, 15, 19, 25)] == [0, 0, 1, 1, 2, 2, 3, 3, 3]
+    assert [int(s.at(i).stage) for i in (0, 4, 5, 9, 10, 14, 15, 19, 25)] == [0, 0, 1, 1, 2, 2, 3, 3, 3]
     starts = [i for i in range(20) if bool(s.at(i).stage_start)]
     assert starts == [5, 10, 15]
     ramp = cfg.schedule.ramp
@@ -52,11 +52,12 @@ def test_cost_from_stored_terms_follows_the_weights():
                       power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),
                       fall_time=jnp.float32(1.0), nonfinite=jnp.bool_(False), nonfinite_time=jnp.float32(1.0))
     cfg = objective.ObjectiveConfig()
-    early = objective.cost(t, objective.weights(0.9, 0.0, 1.0), cfg)
-    late = objective.cost(t, objective.weights(0.1, 0.0, 1.0), cfg)
+    sc = objective.scales(cfg)
+    early = objective.cost(t, objective.weights(0.9, 0.0, 1.0), sc)
+    late = objective.cost(t, objective.weights(0.1, 0.0, 1.0), sc)
     # U = alpha * 0.5/0.5 - beta * 0.2/0.1 + 1 * 50/50
     np.testing.assert_allclose([early, late], [0.9 - 0.1 * 2 + 1, 0.1 - 0.9 * 2 + 1], rtol=1e-6)
-    fallen = objective.cost(t._replace(fell=jnp.bool_(True)), objective.weights(0.9, 0.0, 1.0), cfg)
+    fallen = objective.cost(t._replace(fell=jnp.bool_(True)), objective.weights(0.9, 0.0, 1.0), sc)
     assert float(fallen - early) == pytest.approx(cfg.fall_penalty)
 
 
@@ -65,13 +66,14 @@ def test_chains_carry_their_terms_across_a_weight_change():
         f"schedule.stages.{s}.iterations=1" for s in schedule.STAGES]
     cfg = infant_lib.load(ROOT / "configs" / "quick.yaml", overrides)
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=4)
-    state, m = jax.jit(run.chunk)(jax.jit(run.init)(jax.random.key(0)))
+    kn = develop.knobs(cfg, run.space)
+    state, m = jax.jit(run.chunk)(jax.jit(run.init)(kn), kn)
     assert len(set(np.round(np.asarray(m["alpha"]), 5))) > 1  # the weights changed within the chunk
     last = run.schedule.at(3)
     wt = objective.weights(last.alpha_fraction, last.eye, cfg.objective.w)
     # Every chain's current cost is its stored terms' cost under the latest weights (to float32
     # rounding: XLA fuses the in-loop sum differently); under the previous stage's weights it is not.
-    np.testing.assert_allclose(state.f, objective.cost(state.aux, wt, cfg.objective), rtol=1e-6)
+    np.testing.assert_allclose(state.f, objective.cost(state.aux, wt, kn.scales), rtol=1e-6)
     prev = run.schedule.at(1)
-    old = objective.cost(state.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), cfg.objective)
+    old = objective.cost(state.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), kn.scales)
     assert np.all(np.abs(np.asarray(old) - np.asarray(state.f)) > 1e-3)
