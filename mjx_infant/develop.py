@@ -25,7 +25,6 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-import numpy as np
 
 from mjx_infant import anneal, config as config_lib, control, objective, params as params_lib, rollout
 from mjx_infant import schedule as schedule_lib
