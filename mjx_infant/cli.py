@@ -90,15 +90,34 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def _distributed_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("several hosts (one process per host, the same command on each)")
+    g.add_argument("--distributed", action="store_true",
+                   help="join a multi-process run with jax.distributed.initialize (auto-detected on SLURM, "
+                        "Open MPI...; else give the three options below)")
+    g.add_argument("--coordinator", default=None, metavar="HOST:PORT", help="process 0's address")
+    g.add_argument("--num-processes", type=int, default=None)
+    g.add_argument("--process-id", type=int, default=None)
+
+
+def _join(args) -> None:
+    if args.distributed:
+        from mjx_infant import shard
+
+        shard.initialize(args.coordinator, args.num_processes, args.process_id)
+
+
 def cmd_develop(args) -> int:
     from mjx_infant import job
 
+    _join(args)
     return job.start(args.config, args.overrides, args.run_dir, args.overwrite, args.max_iterations)
 
 
 def cmd_resume(args) -> int:
     from mjx_infant import job, sweep
 
+    _join(args)
     if sweep.is_sweep(args.run_dir):
         return sweep.resume(args.run_dir, args.max_iterations)
     return job.resume(args.run_dir, args.max_iterations)
@@ -107,6 +126,7 @@ def cmd_resume(args) -> int:
 def cmd_sweep(args) -> int:
     from mjx_infant import sweep
 
+    _join(args)
     return sweep.start(args.sweep, args.sweep_dir, args.overwrite, args.overrides, args.max_iterations, args.plan)
 
 
@@ -176,6 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--overwrite", action="store_true", help="start an existing run folder again from scratch")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N iterations, at a chunk boundary")
+    _distributed_args(p)
     p.set_defaults(func=cmd_develop)
 
     p = sub.add_parser("sweep", help="a grid of develop runs; numeric axes run as one vmapped program")
@@ -187,12 +208,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N iterations of the group in flight")
     p.add_argument("--plan", action="store_true", help="print the points and their groups, run nothing")
+    _distributed_args(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("resume", help="continue a stopped develop run or sweep from its last checkpoint")
     p.add_argument("run_dir", help="a run folder or a sweep folder")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N more iterations, at a chunk boundary")
+    _distributed_args(p)
     p.set_defaults(func=cmd_resume)
 
     p = sub.add_parser("analyze", help="gait metrics, the paper's figures and report.md for a run folder")

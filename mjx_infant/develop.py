@@ -174,13 +174,14 @@ def make_run(infant, config, chunk_size: int) -> Run:
 
     return Run(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps)
 
+
 def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms):
     best = jnp.argmin(sa.best_f)
     out = {
         "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye,
         "temperature": jnp.mean(sa.temperature), "sigma": jnp.mean(sa.sigma),
         "acceptance": jnp.mean(sa.accepted.astype(jnp.float32)),
-        "best_U": sa.best_f[best], "best_x": sa.best_x[best],
+        "best_U": sa.best_f[best], "best_x": sa.best_x[best], "best_chain": best,
         "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
         "current_U_mean": jnp.mean(sa.f),
     }
@@ -190,5 +191,5 @@ def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms):
         out[f"{name}_min"] = jnp.min(leaf)
         out[f"{name}_max"] = jnp.max(leaf)
     for name, leaf in zip(rollout.Terms._fields, sa.best_aux):
-        out[f"best_{name}"] = leaf[best].astype(jnp.float32)
+        out[f"best_{name}"] = leaf[best]  # the population's best point's terms, in their own dtypes
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import jax
 import mujoco
 import numpy as np
 from mujoco import mjx
@@ -56,12 +57,13 @@ class Infant:
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.qpos0
         mujoco.mj_forward(self.model, data)
-        return mjx.put_data(self.model, data)
+        return mjx.put_data(self.model, data, device=jax.local_devices()[0])
 
 
 def build(config: Config = Config()) -> Infant:
     model = body_lib.build_model(config.body, config.floor, config.sim)
-    mjx_model = mjx.put_model(model)
+    # This process's own device: MJX's default, jax.devices()[0], belongs to process 0 on a multi-host run.
+    mjx_model = mjx.put_model(model, device=jax.local_devices()[0])
     idx = body_lib.indices(model)
     return Infant(config=config, model=model, mjx_model=mjx_model, idx=idx, touch=touch_lib.make(mjx_model, idx),
                   qpos0=body_lib.crawl_qpos(model, config.body, config.posture))

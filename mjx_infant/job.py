@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from mjx_infant import checkpoint, config as config_lib, develop, infant as infant_lib, shard
+from mjx_infant import checkpoint, config as config_lib, develop, infant as infant_lib, rollout, shard
 from mjx_infant.config import ConfigError
 
 
@@ -66,13 +66,19 @@ class _Stop:
             signal.signal(s, h)
 
 
-def prepare(run_dir: Path, cfg, overwrite: bool) -> None:
-    """Creates a run folder holding the resolved `config.yaml`; an existing one is never
-    overwritten without `overwrite`."""
-    if run_dir.exists() and any(run_dir.iterdir()):
-        if not overwrite:
-            raise ConfigError(f"run folder {run_dir} already exists; use `mjx-infant resume {run_dir}` to continue "
-                              "it, or pass --overwrite to start it again from scratch")
+def check_new(folder: Path, overwrite: bool, what: str) -> None:
+    """An existing folder is never started again without `overwrite` (checked on every process
+    before any writes one)."""
+    exists = folder.exists() and any(folder.iterdir())
+    shard.barrier(f"checked {folder}")
+    if exists and not overwrite:
+        raise ConfigError(f"{what} folder {folder} already exists; use `mjx-infant resume {folder}` to continue "
+                          "it, or pass --overwrite to start it again from scratch")
+
+
+def prepare(run_dir: Path, cfg) -> None:
+    """Creates (or clears) a run folder holding the resolved `config.yaml` (after `check_new`)."""
+    if run_dir.exists():
         for sub in ("metrics.jsonl", "summary.json", "best_params.json", "config.yaml"):
             (run_dir / sub).unlink(missing_ok=True)
         shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
@@ -92,8 +98,13 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
           max_iterations: int | None = None) -> int:
     cfg = resolve(infant_lib.load(config_path, overrides), str(config_path) if config_path else "defaults")
     name = Path(config_path).stem if config_path else "default"
-    run_dir = Path(run_dir) if run_dir else Path("runs") / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    prepare(run_dir, cfg, overwrite)
+    # Several processes need one name; without --run-dir the primary's clock picks it.
+    stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
+    run_dir = Path(run_dir) if run_dir else Path("runs") / f"{name}-{stamp}"
+    check_new(run_dir, overwrite, "run")
+    if shard.is_primary():
+        prepare(run_dir, cfg)
+    shard.barrier("prepared")
     return run_group([run_dir], fresh=True, max_iterations=max_iterations)
 
 
@@ -154,7 +165,10 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
                           shard.shardings(one, pop, mesh))
     state_sh = shard.shardings(jax.eval_shape(jax.vmap(run.init), knobs), pop, mesh, axis=1)
     init = jax.jit(jax.vmap(run.init), out_shardings=state_sh)
-    chunk = jax.jit(jax.vmap(run.chunk), in_shardings=(state_sh, None), out_shardings=(state_sh, None))
+    # Metrics come back replicated, so every process can read them (and results come from them).
+    chunk = jax.jit(jax.vmap(run.chunk), in_shardings=(state_sh, None),
+                    out_shardings=(state_sh, shard.replicated(mesh)))
+    primary = shard.is_primary()
     restored = None if fresh else _restore(ckpts, target)
     if restored is None:
         if not fresh:
@@ -165,18 +179,20 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
         wall = time.perf_counter() - t0
         _save(ckpts, state, 0, wall)
         for d in run_dirs:
-            (d / "metrics.jsonl").write_text("")
+            if primary:
+                (d / "metrics.jsonl").write_text("")
     else:
         wall = float(restored[0][1]["wall_seconds"])
         state = jax.device_put(jax.tree.map(lambda *xs: jnp.stack(xs), *[s for s, _ in restored]), state_sh)
         for d in run_dirs:
-            _truncate(d / "metrics.jsonl", int(state.iteration[0]))
+            if primary:
+                _truncate(d / "metrics.jsonl", int(state.iteration[0]))
     it = int(state.iteration[0])
     stop_at = total if max_iterations is None else min(total, it + max_iterations)
     steps_per_chunk = len(run_dirs) * pop * run.steps_per_rollout * cfg.run.chunk
-    bar = tqdm(total=total, initial=it, unit="it", dynamic_ncols=True, desc=desc)
+    bar = tqdm(total=total, initial=it, unit="it", dynamic_ncols=True, desc=desc, disable=not primary)
     code = 0
-    logs = [open(d / "metrics.jsonl", "a") for d in run_dirs]
+    logs = [open(d / "metrics.jsonl", "a") if primary else None for d in run_dirs]
     with _Stop() as stop:
         while it < total:
             t0 = time.perf_counter()
@@ -184,13 +200,11 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
             m = jax.device_get(m)
             dt = time.perf_counter() - t0
             wall += dt
-            for r, (log, c) in enumerate(zip(logs, cfgs)):
-                for i in range(cfg.run.chunk):
-                    row = {k: _jsonable(v[r, i]) for k, v in m.items() if k != "best_x"}
-                    row["stage_name"] = c.schedule.order[row["stage"]]
-                    row["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][r, i])))
-                    log.write(json.dumps(row) + "\n")
-                log.flush()
+            rows = [[_row(m, r, i, space, c.schedule.order) for i in range(cfg.run.chunk)] for r, c in enumerate(cfgs)]
+            for log, run_rows in zip(logs, rows):
+                if log is not None:
+                    log.write("".join(json.dumps(row) + "\n" for row in run_rows))
+                    log.flush()
             it = int(state.iteration[0])
             bar.update(cfg.run.chunk)
             best = float(np.min(m["best_U"][:, -1]))
@@ -198,22 +212,25 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
             bar.set_postfix_str(f"stage {'/'.join(sorted(names))} | best U {best:.3f} | "
                                 f"acc {float(np.mean(m['acceptance'][:, -1])):.2f} | "
                                 f"T {float(np.mean(m['temperature'][:, -1])):.3g} | {steps_per_chunk / dt:,.0f} steps/s")
-            pause = stop.signal is not None or it >= stop_at
+            stopping = shard.any_process(stop.signal is not None)
+            pause = stopping or it >= stop_at
             if it % cfg.run.checkpoint_every == 0 or it >= total or pause:
                 _save(ckpts, state, it, wall)
-                for r, (d, c) in enumerate(zip(run_dirs, cfgs)):
-                    _write_results(d, space, c.schedule.order, jax.tree.map(lambda a: a[r], state), it, total, wall)
+                if primary:
+                    for d, c, run_rows in zip(run_dirs, cfgs, rows):
+                        _write_results(d, c.schedule.order, run_rows[-1], it, total, wall)
             if pause and it < total:
                 where = run_dirs[0] if len(run_dirs) == 1 else "the sweep folder"
                 tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
-                code = 128 + stop.signal if stop.signal is not None else 0
+                code = 128 + (stop.signal or signal.SIGTERM) if stopping else 0
                 break
     for log in logs:
-        log.close()
+        if log is not None:
+            log.close()
     bar.close()
     for c in ckpts:
         c.close()
-    if it >= total and len(run_dirs) == 1:
+    if it >= total and len(run_dirs) == 1 and primary:
         print(f"done: {total} iterations in {wall:.1f} s; results in {run_dirs[0]}")
     return code
 
@@ -231,15 +248,22 @@ def _truncate(path: Path, iteration: int) -> None:
     path.write_text("".join(line + "\n" for line in keep))
 
 
-def _write_results(run_dir: Path, space, order, state, it: int, total: int, wall: float) -> None:
-    sa = state
-    best = int(np.argmin(np.asarray(sa.best_f)))
-    params = space.to_json(space.from_unit(sa.best_x[best]))
-    terms = {k: _jsonable(v[best]) for k, v in state.best_aux._asdict().items()}
-    (run_dir / "best_params.json").write_text(json.dumps(params, indent=2) + "\n")
+def _row(m: dict, r: int, i: int, space, order) -> dict:
+    """Run `r`'s metrics row of iteration `i` of a chunk, as JSON-ready values."""
+    row = {k: _jsonable(v[r, i]) for k, v in m.items() if k != "best_x"}
+    row["stage_name"] = order[row["stage"]]
+    row["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][r, i])))
+    return row
+
+
+def _write_results(run_dir: Path, order, row: dict, it: int, total: int, wall: float) -> None:
+    """summary.json and best_params.json from the last iteration's metrics row (the population's
+    best so far is in every row, so no process needs the sharded state on its host)."""
+    terms = {k: row[f"best_{k}"] for k in rollout.Terms._fields}
+    (run_dir / "best_params.json").write_text(json.dumps(row["best_params"], indent=2) + "\n")
     summary = {"iterations_done": it, "iterations_total": total, "finished": it >= total,
-               "wall_seconds": wall, "best_U": float(sa.best_f[best]), "best_chain": best,
-               "best_terms": terms, "best_params": params, "stages": list(order)}
+               "wall_seconds": wall, "best_U": row["best_U"], "best_chain": row["best_chain"],
+               "best_terms": terms, "best_params": row["best_params"], "stages": list(order)}
     tmp = run_dir / "summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2) + "\n")
     os.replace(tmp, run_dir / "summary.json")

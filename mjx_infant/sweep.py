@@ -35,13 +35,14 @@ import csv
 import itertools
 import json
 import re
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
-from mjx_infant import analysis, config as config_lib, develop, infant as infant_lib, job
+from mjx_infant import analysis, config as config_lib, develop, infant as infant_lib, job, shard
 from mjx_infant.config import ConfigError
 
 SEED_KEY = "anneal.seed"  # the replicate axis of the comparison figure
@@ -149,20 +150,21 @@ def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] =
     if plan_only:
         print(plan_text(points, cfgs))
         return 0
-    sweep_dir = Path(sweep_dir) if sweep_dir else Path("runs") / f"sweep-{Path(sweep_path).stem}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if sweep_dir.exists() and any(sweep_dir.iterdir()) and not overwrite:
-        raise ConfigError(f"sweep folder {sweep_dir} already exists; use `mjx-infant resume {sweep_dir}` to continue "
-                          "it, or pass --overwrite to start it again from scratch")
-    sweep_dir.mkdir(parents=True, exist_ok=True)
-    for p, c in zip(points, cfgs):
-        job.prepare(sweep_dir / "points" / p.name, c, overwrite=True)
-    spec = dict(spec, base=str(base))
-    (sweep_dir / "sweep.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
-    index = {"extra_overrides": list(extra), "points": [
-        {"name": p.name, "labels": p.labels, "overrides": list(p.overrides), "group": g, "run_dir": f"points/{p.name}"}
-        for g, idx in enumerate(groups(cfgs)) for p in (points[i] for i in idx)]}
-    (sweep_dir / "sweep.json").write_text(json.dumps(index, indent=2) + "\n")
-    print(plan_text(points, cfgs))
+    stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
+    sweep_dir = Path(sweep_dir) if sweep_dir else Path("runs") / f"sweep-{Path(sweep_path).stem}-{stamp}"
+    job.check_new(sweep_dir, overwrite, "sweep")
+    if shard.is_primary():
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(sweep_dir / "points", ignore_errors=True)
+        for p, c in zip(points, cfgs):
+            job.prepare(sweep_dir / "points" / p.name, c)
+        (sweep_dir / "sweep.yaml").write_text(yaml.safe_dump(dict(spec, base=str(base)), sort_keys=False))
+        index = {"extra_overrides": list(extra), "points": [
+            {"name": p.name, "labels": p.labels, "overrides": list(p.overrides), "group": g,
+             "run_dir": f"points/{p.name}"} for g, idx in enumerate(groups(cfgs)) for p in (points[i] for i in idx)]}
+        (sweep_dir / "sweep.json").write_text(json.dumps(index, indent=2) + "\n")
+        print(plan_text(points, cfgs))
+    shard.barrier("sweep prepared")
     return _run(sweep_dir, fresh=True, max_iterations=max_iterations)
 
 
@@ -189,12 +191,15 @@ def _run(sweep_dir: Path, fresh: bool, max_iterations: int | None) -> int:
             continue
         code = job.run_group(dirs, fresh=fresh, max_iterations=max_iterations,
                              desc=f"group {g + 1}/{n_groups} ({len(dirs)} points)")
-        summarise(sweep_dir)
+        if shard.is_primary():
+            summarise(sweep_dir)
+        shard.barrier(f"group {g} summarised")
         if code or not all(_finished(d) for d in dirs):
             print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `mjx-infant resume {sweep_dir}`")
             return code
-    summarise(sweep_dir)
-    print(f"sweep done: {len(index)} points in {n_groups} group(s); summary in {sweep_dir / 'summary.csv'}")
+    if shard.is_primary():
+        summarise(sweep_dir)
+        print(f"sweep done: {len(index)} points in {n_groups} group(s); summary in {sweep_dir / 'summary.csv'}")
     return code
 
 

@@ -2,6 +2,7 @@
 move between device counts."""
 import json
 import os
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -14,12 +15,17 @@ TINY = ["anneal.population=4", "episode.seconds=0.3", "run.chunk=2", "run.checkp
     f"schedule.stages.{s}.iterations=2" for s in ("tones", "primitive", "efficient", "bipedal")]
 
 
-def _run(args, devices, cache):
+def _cmd(args, devices, cache):
     env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}")
     sets = [a for s in TINY + [f"run.compile_cache={cache}"] for a in ("--set", s)]
     cmd = [sys.executable, "-m", "mjx_infant.cli", *args]
     if args[0] == "develop":
         cmd += sets
+    return cmd, env
+
+
+def _run(args, devices, cache):
+    cmd, env = _cmd(args, devices, cache)
     out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
 
@@ -65,5 +71,26 @@ def test_four_devices_match_one(one_device, tmp_path, cache):
 def test_checkpoint_moves_from_four_devices_to_one(one_device, tmp_path, cache):
     run = tmp_path / "run"
     _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--max-iterations", "4"], 4, cache)
+    _run(["resume", str(run)], 1, cache)
+    _close(one_device, run)
+
+
+def test_two_processes_write_a_checkpoint_that_one_process_resumes(one_device, tmp_path, cache):
+    """jax.distributed on one machine: 2 processes x 2 CPU devices run the first half (every process
+    writes its shards of each orbax checkpoint), then one process on 1 device finishes it."""
+    run = tmp_path / "run"
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        port = s.getsockname()[1]
+    procs = []
+    for i in range(2):
+        cmd, env = _cmd(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--max-iterations", "4",
+                         "--distributed", "--coordinator", f"localhost:{port}", "--num-processes", "2",
+                         "--process-id", str(i)], 2, cache)
+        procs.append(subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err[-3000:]
+    assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
     _run(["resume", str(run)], 1, cache)
     _close(one_device, run)

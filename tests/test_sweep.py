@@ -149,7 +149,7 @@ def test_a_point_is_a_normal_run_folder_and_matches_its_config_run_alone(swept, 
     point = straight / "points" / "seed-1_order-reversed"
     assert analysis.load(point).space.size > 0  # analyze reads it
     solo = tmp_path / "solo"
-    job.prepare(solo, job.load_run(point), overwrite=False)
+    job.prepare(solo, job.load_run(point))
     assert job.run_group([solo], fresh=True) == 0
     # Same decisions; numbers equal to float32 rounding (XLA fuses a 4-run batch differently from
     # a single run, so sums may round differently).
