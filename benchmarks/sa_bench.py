@@ -2,7 +2,8 @@
 
     python benchmarks/sa_bench.py [--config configs/paper.yaml] [--population 256 1024 4096] [--out FILE]
 
-For each population: build the run of the config (its episode length and schedule), time
+The chains are sharded over every visible device, as in `mjx-infant develop`. For each
+population: build the run of the config (its episode length and schedule), time
 `init` (one population evaluation) and the first chunk (compile included), then the steady
 chunks. One SA iteration = one closed-loop rollout of every chain plus the annealer's update.
 """
@@ -14,14 +15,17 @@ import time
 import jax
 
 import mjx_infant
-from mjx_infant import bench, develop
+from mjx_infant import bench, develop, shard
 
 
 def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
     cfg = mjx_infant.load(config, [f"anneal.population={population}"])
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
     kn = develop.knobs(cfg, run.space)
-    init, step = jax.jit(run.init), jax.jit(run.chunk)
+    mesh = shard.mesh(population)  # the job's layout: the chains split over every device
+    sh = shard.shardings(jax.eval_shape(run.init, kn), population, mesh)
+    init = jax.jit(run.init, out_shardings=sh)
+    step = jax.jit(run.chunk, in_shardings=(sh, None), out_shardings=(sh, shard.replicated(mesh)))
     t0 = time.perf_counter()
     state = jax.block_until_ready(init(kn))
     t_init = time.perf_counter() - t0
@@ -34,7 +38,7 @@ def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
         state, _ = jax.block_until_ready(step(state, kn))
         times.append(time.perf_counter() - t0)
     per_iter = min(times) / chunk
-    return {"population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
+    return {"devices": len(mesh.devices.flat), "population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
             "first_chunk_s": t_first, "s_per_iteration": per_iter,
             "steps_per_s": population * run.steps_per_rollout / per_iter}
 
@@ -48,12 +52,12 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
     lines = [f"Machine: {bench.machine()}. Config: {args.config}.", "",
-             "| population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
-             "SA iterations/s | physics steps/s |", "|---:|---:|---:|---:|---:|---:|---:|"]
+             "| devices | population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
+             "SA iterations/s | physics steps/s |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     print("\n".join(lines), flush=True)
     for p in args.population:
         r = measure(args.config, p, args.chunk, args.repeats)
-        row = (f"| {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
+        row = (f"| {r['devices']} | {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
                f"{r['s_per_iteration']:.3f} | {1 / r['s_per_iteration']:.2f} | {r['steps_per_s']:,.0f} |")
         lines.append(row)
         print(row, flush=True)

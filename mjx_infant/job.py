@@ -158,13 +158,19 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
     knobs = jax.tree.map(lambda *xs: jnp.stack(xs), *[develop.knobs(c, space) for c in cfgs])
     ckpts = [checkpoint.Checkpoints(d / "checkpoints", keep=cfg.run.keep_checkpoints) for d in run_dirs]
     mesh = shard.mesh(pop)
-    one = jax.eval_shape(run.init, jax.tree.map(lambda k: k[0], knobs))
-    # The restore target carries the shardings, so a checkpoint saved on another device count
-    # lands on this one's.
+
+    def init_sharded(kn):  # the shardings follow from the output's shapes, so init is traced once
+        state = jax.vmap(run.init)(kn)
+        return jax.lax.with_sharding_constraint(state, shard.shardings(state, pop, mesh, axis=1))
+
+    init = jax.jit(init_sharded)
+    abstract = init.eval_shape(knobs)
+    state_sh = shard.shardings(abstract, pop, mesh, axis=1)
+    # One run's restore target (the stacked shapes without the run axis) carries the shardings,
+    # so a checkpoint saved on another device count lands on this one's.
+    one = jax.tree.map(lambda a: jax.ShapeDtypeStruct(a.shape[1:], a.dtype), abstract)
     target = jax.tree.map(lambda a, sh: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sh), one,
                           shard.shardings(one, pop, mesh))
-    state_sh = shard.shardings(jax.eval_shape(jax.vmap(run.init), knobs), pop, mesh, axis=1)
-    init = jax.jit(jax.vmap(run.init), out_shardings=state_sh)
     # Metrics come back replicated, so every process can read them (and results come from them).
     chunk = jax.jit(jax.vmap(run.chunk), in_shardings=(state_sh, None),
                     out_shardings=(state_sh, shard.replicated(mesh)))
