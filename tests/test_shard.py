@@ -1,5 +1,5 @@
-"""The population sharded over 4 simulated CPU devices against 1 device, and checkpoints that
-move between device counts."""
+"""The population sharded over 4 simulated CPU devices against 1 device, over 2 processes, and
+checkpoints that move between device and process counts."""
 import json
 import os
 import socket
@@ -68,16 +68,10 @@ def test_four_devices_match_one(one_device, tmp_path, cache):
     _close(one_device, run)
 
 
-def test_checkpoint_moves_from_four_devices_to_one(one_device, tmp_path, cache):
-    run = tmp_path / "run"
-    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--max-iterations", "4"], 4, cache)
-    _run(["resume", str(run)], 1, cache)
-    _close(one_device, run)
-
-
 def test_two_processes_write_a_checkpoint_that_one_process_resumes(one_device, tmp_path, cache):
     """jax.distributed on one machine: 2 processes x 2 CPU devices run the first half (every process
-    writes its shards of each orbax checkpoint), then one process on 1 device finishes it."""
+    writes its shards of each orbax checkpoint), then one process on 1 device finishes it: a
+    checkpoint saved on 4 devices of 2 processes restores onto 1 device of 1."""
     run = tmp_path / "run"
     with socket.socket() as s:
         s.bind(("localhost", 0))
