@@ -11,9 +11,9 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
 ( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
   [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$out/peak_mib.txt"; sleep 1; done ) &
 mon=$!
-timeout 270 python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
+timeout 240 python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
   --c-batch 1024 4096 --append "$out/bench_gpu.md"
 echo "peak GPU memory after bench: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/bench_gpu.md"
-timeout 200 python3 benchmarks/sa_bench.py --population 4096 1024 --chunk 1 --repeats 2 --out "$out/sa_gpu.md"
+timeout 180 python3 benchmarks/sa_bench.py --population 4096 1024 --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
 echo "peak GPU memory after SA: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_gpu.md"
 kill $mon
