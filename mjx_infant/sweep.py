@@ -253,7 +253,8 @@ def _figure(sweep_dir: Path, axes: list[str], rows: list[dict]) -> None:
     for c in names:
         ax_u.plot([], [], color=colours[c], label=c)
     ax_u.set_xlabel("SA iteration")
-    ax_u.set_ylabel("best U so far (one line per point)")
+    ax_u.set_ylabel("best U, under the current stage's weights")
+    ax_u.set_title("one line per point (best U is re-costed when the weights change)", fontsize=9)
     ax_u.legend(fontsize=8)
     for i, c in enumerate(names):
         pts = [r for r in rows if condition(r) == c and r.get("best_forward") is not None]
