@@ -3,6 +3,7 @@
 # closed-loop rollouts versus batch size with MuJoCo C on the host cores; SA iterations of the
 # paper's config versus population; peak GPU memory. Each part writes to $OUT as it goes.
 # Run on the device machine from the repo root after installing the wheels (see BENCHMARKS.md).
+# BENCH_TIMEOUT, SA_TIMEOUT (seconds) and SA_POPS trim it to a shorter call.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}
@@ -11,9 +12,9 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
 ( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
   [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$out/peak_mib.txt"; sleep 1; done ) &
 mon=$!
-timeout 240 python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
+timeout "${BENCH_TIMEOUT:-240}" python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
   --c-batch 1024 4096 --append "$out/bench_gpu.md"
 echo "peak GPU memory after bench: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/bench_gpu.md"
-timeout 180 python3 benchmarks/sa_bench.py --population 4096 1024 --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
+timeout "${SA_TIMEOUT:-180}" python3 benchmarks/sa_bench.py --population ${SA_POPS:-4096 1024} --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
 echo "peak GPU memory after SA: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_gpu.md"
 kill $mon
