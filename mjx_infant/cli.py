@@ -10,10 +10,13 @@ from pathlib import Path
 from mjx_infant.config import ConfigError
 
 
+def _set_arg(p: argparse.ArgumentParser, help: str) -> None:
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help=help)
+
+
 def _config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", nargs="?", default=None, help="YAML config (default: built-in defaults)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config value, e.g. --set floor.stiffness=2e4 (repeatable)")
+    _set_arg(p, "override a config value, e.g. --set floor.stiffness=2e4 (repeatable)")
 
 
 def cmd_model(args) -> int:
@@ -190,8 +193,7 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sub.add_parser("develop", help="developmental simulated annealing through the stage schedule")
     p.add_argument("config", help="YAML config, e.g. configs/quick.yaml")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config value (repeatable)")
+    _set_arg(p, "override a config value (repeatable)")
     p.add_argument("--run-dir", default=None, help="run folder (default: runs/<config>-<time>)")
     p.add_argument("--overwrite", action="store_true", help="start an existing run folder again from scratch")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
@@ -201,8 +203,7 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sub.add_parser("sweep", help="a grid of develop runs; numeric axes run as one vmapped program")
     p.add_argument("sweep", help="sweep YAML, e.g. configs/sweeps/stage_order.yaml")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config value in every point, after the sweep's own (repeatable)")
+    _set_arg(p, "override a config value in every point, after the sweep's own (repeatable)")
     p.add_argument("--sweep-dir", default=None, help="sweep folder (default: runs/sweep-<name>-<time>)")
     p.add_argument("--overwrite", action="store_true", help="start an existing sweep folder again from scratch")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",

@@ -126,6 +126,11 @@ def _jsonable(v):
     return v.item() if v.ndim == 0 else v.tolist()
 
 
+def _stack(trees: list):
+    """PyTrees of the same structure, stacked on a new leading (run) axis."""
+    return jax.tree.map(lambda *xs: jnp.stack(xs), *trees)
+
+
 def _restore(ckpts: list[checkpoint.Checkpoints], target):
     """The newest step that every run of the group can read (a hard kill between two runs' saves
     leaves them one step apart); steps after it are dropped, since the replay saves them again."""
@@ -155,7 +160,7 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
     inf = infant_lib.build(cfg)
     run = develop.make_run(inf, cfg, cfg.run.chunk)
     space, total, pop = run.space, run.schedule.total, cfg.anneal.population
-    knobs = jax.tree.map(lambda *xs: jnp.stack(xs), *[develop.knobs(c, space) for c in cfgs])
+    knobs = _stack([develop.knobs(c, space) for c in cfgs])
     ckpts = [checkpoint.Checkpoints(d / "checkpoints", keep=cfg.run.keep_checkpoints) for d in run_dirs]
     mesh = shard.mesh(pop)
 
@@ -189,7 +194,7 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
                 (d / "metrics.jsonl").write_text("")
     else:
         wall = float(restored[0][1]["wall_seconds"])
-        state = jax.device_put(jax.tree.map(lambda *xs: jnp.stack(xs), *[s for s, _ in restored]), state_sh)
+        state = jax.device_put(_stack([s for s, _ in restored]), state_sh)
         for d in run_dirs:
             if primary:
                 _truncate(d / "metrics.jsonl", int(state.iteration[0]))

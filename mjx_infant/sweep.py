@@ -203,10 +203,11 @@ def _run(sweep_dir: Path, fresh: bool, max_iterations: int | None) -> int:
     return code
 
 
-def _rows(sweep_dir: Path) -> tuple[list[str], list[dict]]:
+def _rows(sweep_dir: Path) -> tuple[list[str], list[dict], list[list[dict]]]:
+    """The axes, one summary row per point, and each point's metrics (read once, for the figure too)."""
     index = json.loads((sweep_dir / "sweep.json").read_text())["points"]
     axes = list(index[0]["labels"])
-    rows = []
+    rows, metrics = [], []
     for p in index:
         d = sweep_dir / p["run_dir"]
         row = {"point": p["name"], "group": p["group"] + 1, **p["labels"]}
@@ -216,27 +217,28 @@ def _rows(sweep_dir: Path) -> tuple[list[str], list[dict]]:
                    best_U=summary.get("best_U"))
         for k, v in summary.get("best_terms", {}).items():
             row[f"best_{k}"] = v
-        last = analysis.read_metrics(d / "metrics.jsonl")[-1:] if (d / "metrics.jsonl").is_file() else []
+        m = analysis.read_metrics(d / "metrics.jsonl") if (d / "metrics.jsonl").is_file() else []
         for k in ("stage_name", "temperature", "acceptance", "U_mean"):
-            row[f"last_{k}"] = last[0][k] if last else None
+            row[f"last_{k}"] = m[-1][k] if m else None
         row["run_dir"] = p["run_dir"]
         rows.append(row)
-    return axes, rows
+        metrics.append(m)
+    return axes, rows, metrics
 
 
 def summarise(sweep_dir: Path) -> Path:
     """Writes summary.csv and comparison.png from the points' run folders (any progress)."""
-    axes, rows = _rows(sweep_dir)
+    axes, rows, metrics = _rows(sweep_dir)
     fields = list(dict.fromkeys(k for r in rows for k in r))
     with open(sweep_dir / "summary.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         w.writerows(rows)
-    _figure(sweep_dir, axes, rows)
+    _figure(sweep_dir, axes, rows, metrics)
     return sweep_dir / "summary.csv"
 
 
-def _figure(sweep_dir: Path, axes: list[str], rows: list[dict]) -> None:
+def _figure(sweep_dir: Path, axes: list[str], rows: list[dict], metrics: list[list[dict]]) -> None:
     plt = analysis.pyplot()
     conditions = [a for a in axes if a != SEED_KEY]
 
@@ -246,9 +248,7 @@ def _figure(sweep_dir: Path, axes: list[str], rows: list[dict]) -> None:
     names = list(dict.fromkeys(condition(r) for r in rows))
     colours = {c: plt.cm.tab10(i % 10) for i, c in enumerate(names)}
     fig, (ax_u, ax_f) = plt.subplots(1, 2, figsize=(12, 4.5), gridspec_kw={"width_ratios": [3, 2]})
-    for r in rows:
-        m = analysis.read_metrics(sweep_dir / r["run_dir"] / "metrics.jsonl") \
-            if (sweep_dir / r["run_dir"] / "metrics.jsonl").is_file() else []
+    for r, m in zip(rows, metrics):
         ax_u.plot([x["iteration"] for x in m], [x["best_U"] for x in m], color=colours[condition(r)], lw=1, alpha=0.8)
     for c in names:
         ax_u.plot([], [], color=colours[c], label=c)
