@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# All GPU measurements in one call: the pins import on the GPU image; batched MJX physics and
-# closed-loop rollouts versus batch size with MuJoCo C on the host cores; SA iterations of the
-# paper's config versus population; peak GPU memory. Each part writes to $OUT as it goes.
+# The first GPU call: the pins import on the GPU image; batched MJX physics and closed-loop
+# rollouts versus batch size with MuJoCo C on the host cores; SA iterations of the paper's config
+# versus population; a run stopped and resumed on the GPU against the same run uninterrupted;
+# peak GPU memory. Each part writes to $OUT as it goes.
 # Run on the device machine from the repo root after installing the wheels (see BENCHMARKS.md).
-# BENCH_TIMEOUT, SA_TIMEOUT (seconds) and SA_POPS trim it to a shorter call.
+# BENCH_TIMEOUT, SA_TIMEOUT, DET_TIMEOUT (seconds), SA_POPS and DET_POP trim it to a shorter call.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}
@@ -12,9 +13,24 @@ nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader
 ( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
   [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$out/peak_mib.txt"; sleep 1; done ) &
 mon=$!
-timeout "${BENCH_TIMEOUT:-240}" python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 --steps 200 --repeats 2 \
+timeout "${BENCH_TIMEOUT:-220}" python3 -m mjx_infant.cli bench --batch 1024 8192 32768 --closed-loop 1024 8192 32768 --steps 200 --repeats 2 \
   --c-batch 1024 4096 --append "$out/bench_gpu.md"
 echo "peak GPU memory after bench: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/bench_gpu.md"
-timeout "${SA_TIMEOUT:-180}" python3 benchmarks/sa_bench.py --population ${SA_POPS:-4096 1024} --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
+timeout "${SA_TIMEOUT:-170}" python3 benchmarks/sa_bench.py --population ${SA_POPS:-4096 1024} --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
 echo "peak GPU memory after SA: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_gpu.md"
+# Resume on the GPU: configs/quick.yaml at DET_POP chains, uninterrupted and stopped at 10 + resumed.
+q=(configs/quick.yaml --set anneal.population=${DET_POP:-256} --set run.compile_cache=/tmp/quick-cache)
+timeout "${DET_TIMEOUT:-140}" bash -c "python3 -m mjx_infant.cli develop ${q[*]} --run-dir /tmp/det-a >/dev/null 2>&1 &&
+  python3 -m mjx_infant.cli develop ${q[*]} --run-dir /tmp/det-b --max-iterations 10 >/dev/null 2>&1 &&
+  python3 -m mjx_infant.cli resume /tmp/det-b >/dev/null 2>&1" || echo "resume check did not finish" | tee -a "$out/resume_gpu.md"
+for f in metrics.jsonl best_params.json; do
+  cmp -s /tmp/det-a/$f /tmp/det-b/$f && r="identical bytes" || r="differ"
+  echo "quick.yaml, ${DET_POP:-256} chains, uninterrupted vs stopped at 10 and resumed: $f $r" | tee -a "$out/resume_gpu.md"
+done
+python3 - <<'PY' | tee -a "$out/resume_gpu.md"
+import json
+a, b = ([json.loads(l) for l in open(f"/tmp/det-{x}/metrics.jsonl")] for x in "ab")
+d = max((abs(x[k] - y[k]) / max(abs(x[k]), 1e-12) for x, y in zip(a, b) for k in x if isinstance(x[k], float)), default=0.0)
+print(f"iterations {len(a)} vs {len(b)}; largest relative difference of a float metric: {d:.3g}")
+PY
 kill $mon
