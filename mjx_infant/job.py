@@ -157,12 +157,19 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
                               "(a shape or structure), so the two cannot run as one program")
     cfg = cfgs[0]
     enable_compile_cache(cfg.run.compile_cache)
-    inf = infant_lib.build(cfg)
-    run = develop.make_run(inf, cfg, cfg.run.chunk)
-    space, total, pop = run.space, run.schedule.total, cfg.anneal.population
-    knobs = _stack([develop.knobs(c, space) for c in cfgs])
+    run = develop.make_run(infant_lib.build(cfg), cfg, cfg.run.chunk)
+    knobs = _stack([develop.knobs(c, run.space) for c in cfgs])
     ckpts = [checkpoint.Checkpoints(d / "checkpoints", keep=cfg.run.keep_checkpoints) for d in run_dirs]
-    mesh = shard.mesh(pop)
+    # Traced under the mesh, init and chunk see the same array types, so chunk reuses the rollout
+    # that init traced (a second trace costs ~10 s of start-up on a CPU).
+    mesh = shard.mesh(cfg.anneal.population)
+    with jax.set_mesh(mesh):
+        return _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc)
+
+
+def _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc) -> int:
+    """`run_group`'s loop: init or restore, then chunks with metrics, checkpoints and stops."""
+    cfg, space, total, pop = cfgs[0], run.space, run.schedule.total, cfgs[0].anneal.population
 
     def init_sharded(kn):  # the shardings follow from the output's shapes, so init is traced once
         state = jax.vmap(run.init)(kn)
