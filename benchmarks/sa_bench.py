@@ -24,28 +24,24 @@ def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
     kn = develop.knobs(cfg, run.space)
     mesh = shard.mesh(population)  # the job's layout: the chains split over every device
     with jax.set_mesh(mesh):  # as in the job: chunk reuses the rollout that init traced
-        return _time(run, kn, mesh, population, chunk, repeats, cfg.episode.seconds)
-
-
-def _time(run, kn, mesh, population: int, chunk: int, repeats: int, episode_s: float) -> dict:
-    sh = shard.shardings(jax.eval_shape(run.init, kn), population, mesh)
-    init = jax.jit(run.init, out_shardings=sh)
-    step = jax.jit(run.chunk, in_shardings=(sh, None), out_shardings=(sh, shard.replicated(mesh)))
-    t0 = time.perf_counter()
-    state = jax.block_until_ready(init(kn))
-    t_init = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    state, _ = jax.block_until_ready(step(state, kn))
-    t_first = time.perf_counter() - t0
-    times = []
-    for _ in range(repeats):
+        sh = shard.shardings(jax.eval_shape(run.init, kn), population, mesh)
+        init = jax.jit(run.init, out_shardings=sh)
+        step = jax.jit(run.chunk, in_shardings=(sh, None), out_shardings=(sh, shard.replicated(mesh)))
+        t0 = time.perf_counter()
+        state = jax.block_until_ready(init(kn))
+        t_init = time.perf_counter() - t0
         t0 = time.perf_counter()
         state, _ = jax.block_until_ready(step(state, kn))
-        times.append(time.perf_counter() - t0)
-    per_iter = min(times) / chunk
-    return {"devices": len(mesh.devices.flat), "population": population, "episode_s": episode_s, "init_s": t_init,
-            "first_chunk_s": t_first, "s_per_iteration": per_iter,
-            "steps_per_s": population * run.steps_per_rollout / per_iter}
+        t_first = time.perf_counter() - t0
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            state, _ = jax.block_until_ready(step(state, kn))
+            times.append(time.perf_counter() - t0)
+        per_iter = min(times) / chunk
+        return {"devices": len(mesh.devices.flat), "population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
+                "first_chunk_s": t_first, "s_per_iteration": per_iter,
+                "steps_per_s": population * run.steps_per_rollout / per_iter}
 
 
 def main() -> None:

@@ -132,7 +132,8 @@ def make_run(infant, config, chunk_size: int) -> Run:
     space = params_lib.space(config.params)
     sched = schedule_lib.make(config.schedule, space)
     run_one, _ = rollout.make_rollout(infant, space, config.episode)
-    # jit: init and chunk call it with the same types, so the rollout is traced (and batched) once.
+    # jit: traced under one mesh (job.run_group), init and chunk call it with the same types, so the
+    # rollout is traced (and batched) once.
     evaluate = jax.jit(jax.vmap(run_one, in_axes=(0, 0, None)))
     annealer = anneal.Annealer(pop_size=a.population, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio)
     steps = int(round(config.episode.seconds / (infant.model.opt.timestep * config.episode.control_substeps)))
