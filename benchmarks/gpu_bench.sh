@@ -18,19 +18,5 @@ timeout "${BENCH_TIMEOUT:-220}" python3 -m mjx_infant.cli bench --batch 1024 819
 echo "peak GPU memory after bench: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/bench_gpu.md"
 timeout "${SA_TIMEOUT:-170}" python3 benchmarks/sa_bench.py --population ${SA_POPS:-4096 1024} --chunk 1 --repeats 1 --out "$out/sa_gpu.md"
 echo "peak GPU memory after SA: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_gpu.md"
-# Resume on the GPU: configs/quick.yaml at DET_POP chains, uninterrupted and stopped at 10 + resumed.
-q=(configs/quick.yaml --set anneal.population=${DET_POP:-256} --set run.compile_cache=/tmp/quick-cache)
-timeout "${DET_TIMEOUT:-140}" bash -c "python3 -m mjx_infant.cli develop ${q[*]} --run-dir /tmp/det-a >/dev/null 2>&1 &&
-  python3 -m mjx_infant.cli develop ${q[*]} --run-dir /tmp/det-b --max-iterations 10 >/dev/null 2>&1 &&
-  python3 -m mjx_infant.cli resume /tmp/det-b >/dev/null 2>&1" || echo "resume check did not finish" | tee -a "$out/resume_gpu.md"
-for f in metrics.jsonl best_params.json; do
-  cmp -s /tmp/det-a/$f /tmp/det-b/$f && r="identical bytes" || r="differ"
-  echo "quick.yaml, ${DET_POP:-256} chains, uninterrupted vs stopped at 10 and resumed: $f $r" | tee -a "$out/resume_gpu.md"
-done
-python3 - <<'PY' | tee -a "$out/resume_gpu.md"
-import json
-a, b = ([json.loads(l) for l in open(f"/tmp/det-{x}/metrics.jsonl")] for x in "ab")
-d = max((abs(x[k] - y[k]) / max(abs(x[k]), 1e-12) for x, y in zip(a, b) for k in x if isinstance(x[k], float)), default=0.0)
-print(f"iterations {len(a)} vs {len(b)}; largest relative difference of a float metric: {d:.3g}")
-PY
+DET_STEP_TIMEOUT=$(( ${DET_TIMEOUT:-140} / 3 )) bash benchmarks/gpu_resume.sh
 kill $mon

@@ -1,6 +1,6 @@
 """SA iterations per second of the developmental annealer at several population sizes.
 
-    python benchmarks/sa_bench.py [--config configs/paper.yaml] [--population 256 1024 4096] [--out FILE]
+    python benchmarks/sa_bench.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--population 256 1024 4096] [--out FILE]
 
 The chains are sharded over every visible device, as in `mjx-infant develop`. For each
 population: build the run of the config (its episode length and schedule), time
@@ -18,8 +18,8 @@ import mjx_infant
 from mjx_infant import bench, develop, shard
 
 
-def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
-    cfg = mjx_infant.load(config, [f"anneal.population={population}"])
+def measure(config: str, overrides: list[str], population: int, chunk: int, repeats: int) -> dict:
+    cfg = mjx_infant.load(config, [*overrides, f"anneal.population={population}"])
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
     kn = develop.knobs(cfg, run.space)
     mesh = shard.mesh(population)  # the job's layout: the chains split over every device
@@ -47,17 +47,19 @@ def measure(config: str, population: int, chunk: int, repeats: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", default="configs/paper.yaml")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override, as in `mjx-infant develop --set`")
     ap.add_argument("--population", type=int, nargs="+", default=[256, 1024, 4096])
     ap.add_argument("--chunk", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
-    lines = [f"Machine: {bench.machine()}. Config: {args.config}.", "",
-             "| devices | population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
-             "SA iterations/s | physics steps/s |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [f"Machine: {bench.machine()}. Config: {args.config}{''.join(' --set ' + o for o in args.overrides)}.", "",
+             ("| devices | population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
+              "SA iterations/s | physics steps/s |"), "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     print("\n".join(lines), flush=True)
     for p in args.population:
-        r = measure(args.config, p, args.chunk, args.repeats)
+        r = measure(args.config, args.overrides, p, args.chunk, args.repeats)
         row = (f"| {r['devices']} | {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
                f"{r['s_per_iteration']:.3f} | {1 / r['s_per_iteration']:.2f} | {r['steps_per_s']:,.0f} |")
         lines.append(row)

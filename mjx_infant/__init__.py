@@ -1,9 +1,12 @@
 """mjx_infant: growing crawling in a simulated infant robot (Tsujita & Masuda) with MuJoCo MJX."""
+import ctypes.util as _ctypes_util
 import os as _os
 
 # Headless rendering by default (EGL works on CPU-only machines through Mesa); mujoco reads this
-# when it is first imported, so it must be set here. An explicit MUJOCO_GL wins.
-_os.environ.setdefault("MUJOCO_GL", "egl")
+# when it is first imported, so it must be set here. An explicit MUJOCO_GL wins. Where there is no
+# libEGL (the GPU machine's image), mujoco's import itself fails under "egl", so rendering is off.
+if "MUJOCO_GL" not in _os.environ:
+    _os.environ["MUJOCO_GL"] = "egl" if _ctypes_util.find_library("EGL") else "disable"
 
 import jax as _jax  # noqa: E402
 

@@ -144,6 +144,7 @@ def cmd_analyze(args) -> int:
 def cmd_render(args) -> int:
     from mjx_infant import analysis, render
 
+    render.require_gl()
     out = Path(args.out)
     if out.suffix not in (".mp4", ".gif"):
         raise ConfigError(f"--out {out}: the video must end in .mp4 or .gif")

@@ -1,13 +1,24 @@
 """Headless rendering of a rollout's configurations: frames, snapshot strips, MP4 and GIF.
 
 Works on a CPU-only machine with `MUJOCO_GL=egl` (Mesa's software renderer), which the package's
-`__init__` sets unless MUJOCO_GL is already chosen. The camera `track` follows the upper body.
+`__init__` sets unless MUJOCO_GL is already chosen or libEGL is missing. The camera `track`
+follows the upper body.
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
+
+from mjx_infant.config import ConfigError
+
+
+def require_gl() -> None:
+    """Fails early, saying what to install, when the package turned rendering off (no libEGL)."""
+    if os.environ.get("MUJOCO_GL", "").lower() in ("disable", "disabled", "off", "false", "0"):
+        raise ConfigError(f"rendering is off (MUJOCO_GL={os.environ['MUJOCO_GL']}; the package sets this where it finds no libEGL): "
+                          "install Mesa's libegl1, or set MUJOCO_GL=osmesa (with libosmesa) or glfw (with a display)")
 
 
 def at_fps(times: np.ndarray, fps: float) -> np.ndarray:
@@ -22,6 +33,7 @@ def frames(model, qpos: np.ndarray, times: np.ndarray, picks: np.ndarray, height
     import mujoco
     from PIL import Image, ImageDraw
 
+    require_gl()
     data = mujoco.MjData(model)
     out = []
     with mujoco.Renderer(model, height, width) as renderer:

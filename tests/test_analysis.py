@@ -61,3 +61,18 @@ def test_notebook_runs_on_the_run_folder(run_dir, monkeypatch):
     assert set(ns["metrics"]) == {"best", "initial"}
     assert (run_dir / "figures" / "gait_diagram.png").stat().st_size > 0
     assert os.environ["MUJOCO_GL"]
+
+
+def test_without_libegl_the_package_imports_and_render_says_what_is_missing(tmp_path):
+    """The GPU image has no libEGL: under MUJOCO_GL=egl mujoco's import itself fails there."""
+    import subprocess
+    import sys
+
+    code = ("import ctypes.util; ctypes.util.find_library = lambda name: None\n"
+            "import os, mjx_infant; from mjx_infant import cli\n"
+            "print(os.environ['MUJOCO_GL'])\n"
+            f"raise SystemExit(cli.main(['render', {str(tmp_path)!r}, '--out', {str(tmp_path / 'v.mp4')!r}]))\n")
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert out.stdout.split() == ["disable"]
+    assert out.returncode == 2 and "MUJOCO_GL=disable" in out.stderr and "libEGL" in out.stderr
