@@ -2,7 +2,8 @@
 
     python benchmarks/sa_bench.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--population 256 1024 4096] [--out FILE]
 
-The chains are sharded over every visible device, as in `mjx-infant develop`. For each
+It times the job's own programs (`job.programs`): the chains sharded over every visible device
+and a run axis of one, as in `mjx-infant develop`. For each
 population: build the run of the config (its episode length and schedule), time
 `init` (one population evaluation) and the first chunk (compile included), then the steady
 chunks. One SA iteration = one closed-loop rollout of every chain plus the annealer's update.
@@ -15,18 +16,16 @@ import time
 import jax
 
 import mjx_infant
-from mjx_infant import bench, develop, shard
+from mjx_infant import bench, develop, job, shard
 
 
 def measure(config: str, overrides: list[str], population: int, chunk: int, repeats: int) -> dict:
     cfg = mjx_infant.load(config, [*overrides, f"anneal.population={population}"])
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
-    kn = develop.knobs(cfg, run.space)
+    kn = jax.tree.map(lambda a: a[None], develop.knobs(cfg, run.space))  # a group of one run, as in the job
     mesh = shard.mesh(population)  # the job's layout: the chains split over every device
     with jax.set_mesh(mesh):  # as in the job: chunk reuses the rollout that init traced
-        sh = shard.shardings(jax.eval_shape(run.init, kn), population, mesh)
-        init = jax.jit(run.init, out_shardings=sh)
-        step = jax.jit(run.chunk, in_shardings=(sh, None), out_shardings=(sh, shard.replicated(mesh)))
+        init, step, _, _ = job.programs(run, kn, population, mesh)
         t0 = time.perf_counter()
         state = jax.block_until_ready(init(kn))
         t_init = time.perf_counter() - t0

@@ -12,7 +12,9 @@ import os
 import shutil
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -167,25 +169,39 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
         return _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc)
 
 
-def _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc) -> int:
-    """`run_group`'s loop: init or restore, then chunks with metrics, checkpoints and stops."""
-    cfg, space, total, pop = cfgs[0], run.space, run.schedule.total, cfgs[0].anneal.population
+class Programs(NamedTuple):
+    init: Callable  # stacked knobs -> state, sharded over the chains
+    chunk: Callable  # (state, knobs) -> (state, replicated metrics)
+    state_sharding: object
+    target: object  # one run's abstract state with its shardings: the restore target
+
+
+def programs(run: develop.Run, knobs, population: int, mesh) -> Programs:
+    """The job's jitted programs over a leading run axis (what `benchmarks/sa_bench.py` times too).
+    Call and trace them under `jax.set_mesh(mesh)` (see `run_group`)."""
 
     def init_sharded(kn):  # the shardings follow from the output's shapes, so init is traced once
         state = jax.vmap(run.init)(kn)
-        return jax.lax.with_sharding_constraint(state, shard.shardings(state, pop, mesh, axis=1))
+        return jax.lax.with_sharding_constraint(state, shard.shardings(state, population, mesh, axis=1))
 
     init = jax.jit(init_sharded)
     abstract = init.eval_shape(knobs)
-    state_sh = shard.shardings(abstract, pop, mesh, axis=1)
+    state_sh = shard.shardings(abstract, population, mesh, axis=1)
     # One run's restore target (the stacked shapes without the run axis) carries the shardings,
     # so a checkpoint saved on another device count lands on this one's.
     one = jax.tree.map(lambda a: jax.ShapeDtypeStruct(a.shape[1:], a.dtype), abstract)
     target = jax.tree.map(lambda a, sh: jax.ShapeDtypeStruct(a.shape, a.dtype, sharding=sh), one,
-                          shard.shardings(one, pop, mesh))
+                          shard.shardings(one, population, mesh))
     # Metrics come back replicated, so every process can read them (and results come from them).
     chunk = jax.jit(jax.vmap(run.chunk), in_shardings=(state_sh, None),
                     out_shardings=(state_sh, shard.replicated(mesh)))
+    return Programs(init, chunk, state_sh, target)
+
+
+def _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc) -> int:
+    """`run_group`'s loop: init or restore, then chunks with metrics, checkpoints and stops."""
+    cfg, space, total, pop = cfgs[0], run.space, run.schedule.total, cfgs[0].anneal.population
+    init, chunk, state_sh, target = programs(run, knobs, pop, mesh)
     primary = shard.is_primary()
     restored = None if fresh else _restore(ckpts, target)
     if restored is None:
