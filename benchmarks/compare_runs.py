@@ -14,11 +14,9 @@ from pathlib import Path
 
 
 def compare(a: Path, b: Path) -> list[str]:
-    lines = []
-    for f in ("metrics.jsonl", "best_params.json"):
-        same = (a / f).read_bytes() == (b / f).read_bytes()
-        lines.append(f"- {f}: {'identical bytes' if same else 'differ'}")
-    ra, rb = ([json.loads(line) for line in (d / "metrics.jsonl").read_text().splitlines() if line] for d in (a, b))
+    files = {f: [(d / f).read_text() for d in (a, b)] for f in ("metrics.jsonl", "best_params.json")}
+    lines = [f"- {f}: {'identical bytes' if x == y else 'differ'}" for f, (x, y) in files.items()]
+    ra, rb = ([json.loads(line) for line in text.splitlines() if line] for text in files["metrics.jsonl"])
     lines.append(f"- iterations: {len(ra)} vs {len(rb)}")
     for k in sorted(ra[0]):
         pairs = [(i, x[k], y[k]) for i, (x, y) in enumerate(zip(ra, rb)) if x[k] != y[k]]

@@ -6,7 +6,7 @@
 #    differs. Then the same with XLA's deterministic scatter/reductions.
 # 2. What the solver's iteration counts cost: SA iterations at 4096 chains with fewer Newton and
 #    line-search iterations (a fidelity trade; the MJX-vs-C test decides whether one is usable).
-# STEP_TIMEOUT bounds each process, so the whole call stays under about 9 x STEP_TIMEOUT.
+# STEP_TIMEOUT bounds each of its seven processes, so the call stays under 7 x STEP_TIMEOUT + 15 s.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}

@@ -19,12 +19,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def rows(path: Path) -> list[list[str]]:
     """The data rows of every markdown table in `path` (header and rule lines skipped)."""
-    out = []
-    for line in path.read_text().splitlines() if path.exists() else []:
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if line.startswith("|") and cells[0] and not set(cells[0]) <= set("-:") and cells[1].replace(",", "").isdigit():
-            out.append(cells)
-    return out
+    if not path.exists():
+        return []
+    tables = [line for line in path.read_text().splitlines() if line.startswith("|")]
+    cells = [[c.strip() for c in line.strip().strip("|").split("|")] for line in tables]
+    return [c for c in cells if len(c) > 1 and c[1].replace(",", "").isdigit()]
 
 
 def number(cell: str) -> float:
@@ -38,9 +37,9 @@ def main() -> None:
     series: dict[str, dict[int, float]] = {}
     for r in rows(args.folder / "bench_gpu.md"):  # engine | batch | steps | steady s | steps/s | compile s
         series.setdefault(r[0], {})[int(number(r[1]))] = number(r[4])
-    for name in ("sa_gpu.md", "sa_scale.md"):  # devices | population | ... | physics steps/s
+    for name in ("sa_gpu.md", "sa_scale.md"):  # devices | population | episode s | ... | physics steps/s
         for r in rows(args.folder / name):
-            series.setdefault("SA iterations (paper.yaml, 3 s)", {})[int(number(r[1]))] = number(r[-1])
+            series.setdefault(f"SA iterations, {r[2]} s episodes", {})[int(number(r[1]))] = number(r[-1])
     if not series:
         raise SystemExit(f"{args.folder}: no bench_gpu.md, sa_gpu.md or sa_scale.md tables found")
     card = (args.folder / "card.txt").read_text().split(",")[0] if (args.folder / "card.txt").exists() else "GPU"

@@ -19,6 +19,13 @@ import mjx_infant
 from mjx_infant import bench, develop, job, shard
 
 
+def _timed(f, *args):
+    """f(*args) once it has finished on the device, and the seconds it took."""
+    t0 = time.perf_counter()
+    out = jax.block_until_ready(f(*args))
+    return out, time.perf_counter() - t0
+
+
 def measure(config: str, overrides: list[str], population: int, chunk: int, repeats: int) -> dict:
     cfg = mjx_infant.load(config, [*overrides, f"anneal.population={population}"])
     run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
@@ -26,17 +33,12 @@ def measure(config: str, overrides: list[str], population: int, chunk: int, repe
     mesh = shard.mesh(population)  # the job's layout: the chains split over every device
     with jax.set_mesh(mesh):  # as in the job: chunk reuses the rollout that init traced
         init, step, _, _ = job.programs(run, kn, population, mesh)
-        t0 = time.perf_counter()
-        state = jax.block_until_ready(init(kn))
-        t_init = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        state, _ = jax.block_until_ready(step(state, kn))
-        t_first = time.perf_counter() - t0
+        state, t_init = _timed(init, kn)
+        (state, _), t_first = _timed(step, state, kn)
         times = []
         for _ in range(repeats):
-            t0 = time.perf_counter()
-            state, _ = jax.block_until_ready(step(state, kn))
-            times.append(time.perf_counter() - t0)
+            (state, _), t = _timed(step, state, kn)
+            times.append(t)
         per_iter = min(times) / chunk
         return {"devices": len(mesh.devices.flat), "population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
                 "first_chunk_s": t_first, "s_per_iteration": per_iter,

@@ -16,8 +16,10 @@ from mjx_infant.config import ConfigError
 
 def require_gl() -> None:
     """Fails early, saying what to install, when the package turned rendering off (no libEGL)."""
-    if os.environ.get("MUJOCO_GL", "").lower() in ("disable", "disabled", "off", "false", "0"):
-        raise ConfigError(f"rendering is off (MUJOCO_GL={os.environ['MUJOCO_GL']}; the package sets this where it finds no libEGL): "
+    import mujoco
+
+    if not hasattr(mujoco, "GLContext"):  # mujoco defines no GL backend when MUJOCO_GL turns it off
+        raise ConfigError(f"rendering is off (MUJOCO_GL={os.environ.get('MUJOCO_GL')}; the package sets this where it finds no libEGL): "
                           "install Mesa's libegl1, or set MUJOCO_GL=osmesa (with libosmesa) or glfw (with a display)")
 
 
