@@ -2,21 +2,23 @@
 # The GPU follow-up to gpu_bench.sh and gpu_scale.sh, which measured one SA iteration of 4096
 # chains x 3 s at 7.4 s (issue 4's target: 5 s) and a GPU resume whose metrics differ.
 # 1. The package's own choice of MUJOCO_GL on an image without libEGL.
-# 2. What the physics options cost: SA iterations at 4096 chains with the default solver (the
-#    baseline, rerun on this card), fewer Newton / line-search iterations, and without the 28
-#    joint-limit rows (fidelity trades; the CPU checks in BENCHMARKS.md decide whether one is usable).
+# 2. What the physics options cost: SA iterations at 4096 chains with the solver of the earlier
+#    GPU figures (Newton 4 / line search 8, rerun on this card as the baseline), today's default
+#    (4 / 4) and fewer iterations (fidelity trades: benchmarks/solver_fidelity.py measures them).
+#    MJX runs its line search as a scan of ls_iterations conds, which vmap turns into selects:
+#    every chain pays for all of them in each Newton iteration, converged or not.
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# STEP_TIMEOUT bounds each of its ten processes; results land in $OUT as each step ends.
+# STEP_TIMEOUT bounds each of its eleven processes (five SA variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$out/card.txt"
 env -u MUJOCO_GL python3 -c "import mjx_infant, os; print('MUJOCO_GL chosen by the package:', os.environ['MUJOCO_GL'])" \
   | tee "$out/egl.txt"
-for variant in "" "--set sim.solver_iterations=2 --set sim.ls_iterations=4" "--set sim.joint_limits=false" \
-    "--set sim.solver_iterations=2 --set sim.ls_iterations=4 --set sim.joint_limits=false"; do
+for variant in "--set sim.ls_iterations=8" "" "--set sim.ls_iterations=2" "--set sim.solver_iterations=2" \
+    "--set sim.solver_iterations=2 --set sim.ls_iterations=2"; do
   # shellcheck disable=SC2086  # the variant is a list of words
   timeout $((t + 15)) python3 benchmarks/sa_bench.py --population 4096 --chunk 1 --repeats 1 $variant \
     --out "$out/sa_physics.md" | tail -1

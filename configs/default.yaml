@@ -24,4 +24,4 @@ floor:
 sim:
   timestep: 0.002
   solver_iterations: 4
-  ls_iterations: 8
+  ls_iterations: 4

@@ -1,0 +1,87 @@
+"""What cheaper solver settings change in the objective's terms, over many parameter sets.
+
+    python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--sets 32] [--initial PARAMS.json --spread 0.05] [--out FILE]
+
+Draws `--sets` parameter sets uniformly over the whole bounded space (what an annealer visits
+first, most of them falling), or with `--initial` around one parameter set (Gaussian of
+`--spread` in the normalised space: gaits that crawl, as a late annealer visits), and rolls each out for the config's episode under the reference solver (the
+config's own) and under each variant. It reports, per variant, how far each term moves from the
+reference (median and largest absolute change, as a share of the reference's spread over the
+sets) and how many sets change their fall verdict. The 'floor' row is the reference itself with
+the initial joint velocities scaled by 1 + 1e-4: the change that chaos alone makes, against which
+a solver's change is small or not.
+"""
+from __future__ import annotations
+
+import argparse
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import mjx_infant
+from mjx_infant import bench, params as params_lib, rollout
+
+TERMS = ("forward", "distance", "tracking", "power")
+VARIANTS = {
+    "floor (initial velocities x (1 + 1e-4))": [],
+    "Newton 4 / line search 4": ["sim.ls_iterations=4"],
+    "Newton 4 / line search 2": ["sim.ls_iterations=2"],
+    "Newton 2 / line search 4": ["sim.solver_iterations=2", "sim.ls_iterations=4"],
+    "Newton 2 / line search 2": ["sim.solver_iterations=2", "sim.ls_iterations=2"],
+}
+
+
+def terms(config: str, overrides: list[str], u: jax.Array, keys: jax.Array) -> dict[str, np.ndarray]:
+    cfg = mjx_infant.load(config, overrides)
+    infant = mjx_infant.build(cfg)
+    space = params_lib.space(cfg.params)
+    run, _ = rollout.make_rollout(infant, space, cfg.episode)
+    out = jax.jit(jax.vmap(run))(jax.vmap(space.from_unit)(u), keys).terms
+    return {k: np.asarray(getattr(out, k)) for k in (*TERMS, "fell")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default="configs/paper.yaml")
+    ap.add_argument("--sets", type=int, default=32)
+    ap.add_argument("--initial", default=None, help="parameter JSON to draw the sets around")
+    ap.add_argument("--spread", type=float, default=0.05, help="std of the sets around --initial (normalised space)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=None, help="append the markdown table to this file")
+    args = ap.parse_args()
+    base = mjx_infant.load(args.config)
+    space = params_lib.space(base.params)
+    if args.initial is None:
+        u, where = jax.random.uniform(jax.random.key(args.seed), (args.sets, space.size)), "uniform over the bounds"
+    else:
+        noise = args.spread * jax.random.normal(jax.random.key(args.seed), (args.sets, space.size))
+        u = jnp.clip(space.to_unit(space.load(args.initial)) + noise, 0.0, 1.0)
+        where = f"around {args.initial} (spread {args.spread:g})"
+    keys = jax.random.split(jax.random.key(args.seed + 1), args.sets)
+    ref = terms(args.config, [], u, keys)
+    spread = {k: float(np.std(ref[k])) or 1.0 for k in TERMS}
+    lines = [(f"Machine: {bench.machine()}. Config: {args.config}, {args.sets} parameter sets {where}, "
+             f"{base.episode.seconds:g} s episodes; reference: Newton {base.sim.solver_iterations} / line search "
+             f"{base.sim.ls_iterations}, of which {int(ref['fell'].sum())} sets fall."), "",
+             "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
+             f"| variant | {' | '.join(TERMS)} | fall verdicts changed |", "|---|" + "---:|" * (len(TERMS) + 1)]
+    print("\n".join(lines), flush=True)
+    for name, overrides in VARIANTS.items():
+        if not overrides:
+            overrides = [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]
+        got = terms(args.config, overrides, u, keys)
+        cells = []
+        for k in TERMS:
+            d = np.abs(got[k] - ref[k]) / spread[k]
+            cells.append(f"{np.median(d):.2g} / {d.max():.2g}")
+        row = f"| {name} | {' | '.join(cells)} | {int((got['fell'] != ref['fell']).sum())} of {args.sets} |"
+        lines.append(row)
+        print(row, flush=True)
+    if args.out:
+        with open(args.out, "a") as f:
+            f.write("\n" + "\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
