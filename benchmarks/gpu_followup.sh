@@ -10,15 +10,14 @@
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# STEP_TIMEOUT bounds each of its eleven processes (five SA variants, six develops); results land in $OUT as each step ends.
+# STEP_TIMEOUT bounds each of its ten processes (four SA variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$out/card.txt"
 env -u MUJOCO_GL python3 -c "import mjx_infant, os; print('MUJOCO_GL chosen by the package:', os.environ['MUJOCO_GL'])" \
   | tee "$out/egl.txt"
-for variant in "--set sim.ls_iterations=8" "" "--set sim.ls_iterations=2" "--set sim.solver_iterations=2" \
-    "--set sim.solver_iterations=2 --set sim.ls_iterations=2"; do
+for variant in "--set sim.ls_iterations=8" "" "--set sim.ls_iterations=2" "--set sim.solver_iterations=2"; do
   # shellcheck disable=SC2086  # the variant is a list of words
   timeout $((t + 15)) python3 benchmarks/sa_bench.py --population 4096 --chunk 1 --repeats 1 $variant \
     --out "$out/sa_physics.md" | tail -1

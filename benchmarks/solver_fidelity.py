@@ -1,6 +1,7 @@
 """What cheaper solver settings change in the objective's terms, over many parameter sets.
 
-    python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--sets 32] [--initial PARAMS.json --spread 0.05] [--out FILE]
+    python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--sets 32]
+        [--initial PARAMS.json --spread 0.05] [--out FILE]
 
 Draws `--sets` parameter sets uniformly over the whole bounded space (what an annealer visits
 first, most of them falling), or with `--initial` around one parameter set (Gaussian of
@@ -25,8 +26,8 @@ from mjx_infant import bench, params as params_lib, rollout
 TERMS = ("forward", "distance", "tracking", "power")
 VARIANTS = {
     "floor (initial velocities x (1 + 1e-4))": [],
-    "Newton 4 / line search 4": ["sim.ls_iterations=4"],
-    "Newton 4 / line search 2": ["sim.ls_iterations=2"],
+    "Newton 4 / line search 4": ["sim.solver_iterations=4", "sim.ls_iterations=4"],
+    "Newton 4 / line search 2": ["sim.solver_iterations=4", "sim.ls_iterations=2"],
     "Newton 2 / line search 4": ["sim.solver_iterations=2", "sim.ls_iterations=4"],
     "Newton 2 / line search 2": ["sim.solver_iterations=2", "sim.ls_iterations=2"],
 }
@@ -44,13 +45,15 @@ def terms(config: str, overrides: list[str], u: jax.Array, keys: jax.Array) -> d
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", default="configs/paper.yaml")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="config override of the reference (and so of every variant)")
     ap.add_argument("--sets", type=int, default=32)
     ap.add_argument("--initial", default=None, help="parameter JSON to draw the sets around")
     ap.add_argument("--spread", type=float, default=0.05, help="std of the sets around --initial (normalised space)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
-    base = mjx_infant.load(args.config)
+    base = mjx_infant.load(args.config, args.overrides)
     space = params_lib.space(base.params)
     if args.initial is None:
         u, where = jax.random.uniform(jax.random.key(args.seed), (args.sets, space.size)), "uniform over the bounds"
@@ -59,9 +62,9 @@ def main() -> None:
         u = jnp.clip(space.to_unit(space.load(args.initial)) + noise, 0.0, 1.0)
         where = f"around {args.initial} (spread {args.spread:g})"
     keys = jax.random.split(jax.random.key(args.seed + 1), args.sets)
-    ref = terms(args.config, [], u, keys)
+    ref = terms(args.config, args.overrides, u, keys)
     spread = {k: float(np.std(ref[k])) or 1.0 for k in TERMS}
-    lines = [(f"Machine: {bench.machine()}. Config: {args.config}, {args.sets} parameter sets {where}, "
+    lines = [(f"Machine: {bench.machine()}. Config: {args.config}{''.join(' --set ' + o for o in args.overrides)}, {args.sets} parameter sets {where}, "
              f"{base.episode.seconds:g} s episodes; reference: Newton {base.sim.solver_iterations} / line search "
              f"{base.sim.ls_iterations}, of which {int(ref['fell'].sum())} sets fall."), "",
              "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
@@ -70,7 +73,7 @@ def main() -> None:
     for name, overrides in VARIANTS.items():
         if not overrides:
             overrides = [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]
-        got = terms(args.config, overrides, u, keys)
+        got = terms(args.config, [*args.overrides, *overrides], u, keys)
         cells = []
         for k in TERMS:
             d = np.abs(got[k] - ref[k]) / spread[k]
