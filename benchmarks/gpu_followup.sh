@@ -10,7 +10,7 @@
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# STEP_TIMEOUT bounds each of its ten processes (four SA variants, six develops); results land in $OUT as each step ends.
+# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its ten processes (four SA variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}
@@ -23,5 +23,6 @@ for variant in "--set sim.ls_iterations=8" "" "--set sim.ls_iterations=2" "--set
     --out "$out/sa_physics.md" | tail -1
 done
 nvidia-smi --query-gpu=memory.used --format=csv,noheader | sed 's/^/GPU memory in use after the SA variants: /' | tee -a "$out/sa_physics.md"
+[ "${RESUME_CHECKS:-1}" = 1 ] || exit 0
 DET_STEP_TIMEOUT=$t bash benchmarks/gpu_resume.sh
 DET_TAG=deterministic XLA_FLAGS=--xla_gpu_exclude_nondeterministic_ops=true DET_STEP_TIMEOUT=$t bash benchmarks/gpu_resume.sh
