@@ -5,12 +5,13 @@
 
 Draws `--sets` parameter sets uniformly over the whole bounded space (what an annealer visits
 first, most of them falling), or with `--initial` around one parameter set (Gaussian of
-`--spread` in the normalised space: gaits that crawl, as a late annealer visits), and rolls each out for the config's episode under the reference solver (the
-config's own) and under each variant. It reports, per variant, how far each term moves from the
-reference (median and largest absolute change, as a share of the reference's spread over the
-sets) and how many sets change their fall verdict. The 'floor' row is the reference itself with
-the initial joint velocities scaled by 1 + 1e-4: the change that chaos alone makes, against which
-a solver's change is small or not.
+`--spread` in the normalised space: gaits that crawl, as a late annealer visits). Rolls each out
+for the config's episode under the reference (the config with `--set`) and under each variant
+(the reference plus the variant's settings), and reports per variant how far each term moves
+(median and largest absolute change, as a share of the reference's standard deviation over the
+sets) and how many sets change their fall verdict. The first row, the floor, is the reference
+with the initial joint velocities scaled by 1 + 1e-4: what chaos alone changes, against which a
+solver's change is small or not.
 """
 from __future__ import annotations
 
@@ -25,7 +26,6 @@ from mjx_infant import bench, params as params_lib, rollout
 
 TERMS = ("forward", "distance", "tracking", "power")
 VARIANTS = {
-    "floor (initial velocities x (1 + 1e-4))": [],
     "Newton 4 / line search 4": ["sim.solver_iterations=4", "sim.ls_iterations=4"],
     "Newton 4 / line search 2": ["sim.solver_iterations=4", "sim.ls_iterations=2"],
     "Newton 2 / line search 4": ["sim.solver_iterations=2", "sim.ls_iterations=4"],
@@ -70,9 +70,8 @@ def main() -> None:
              "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
              f"| variant | {' | '.join(TERMS)} | fall verdicts changed |", "|---|" + "---:|" * (len(TERMS) + 1)]
     print("\n".join(lines), flush=True)
-    for name, overrides in VARIANTS.items():
-        if not overrides:
-            overrides = [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]
+    floor = {"floor (initial velocities x (1 + 1e-4))": [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]}
+    for name, overrides in {**floor, **VARIANTS}.items():
         got = terms(args.config, [*args.overrides, *overrides], u, keys)
         cells = []
         for k in TERMS:

@@ -11,8 +11,8 @@ from mjx_infant import cli, infant as infant_lib, params, rollout
 ROOT = __import__("pathlib").Path(__file__).parents[1]
 
 
-def _build(seconds):
-    cfg = infant_lib.load(None, [f"episode.seconds={seconds}"])
+def _build(seconds, *overrides):
+    cfg = infant_lib.load(None, [f"episode.seconds={seconds}", *overrides])
     inf = mjx_infant.build(cfg)
     sp = params.space(cfg.params)
     run, _ = rollout.make_rollout(inf, sp, cfg.episode)
@@ -38,6 +38,19 @@ def test_vmap_equals_single_runs():
         for name, a, b in zip(rollout.Terms._fields, one, many):
             # vmap batches the same float32 operations; XLA may fuse them differently, hence 1e-4.
             np.testing.assert_allclose(np.asarray(a), np.asarray(b)[i], rtol=1e-4, atol=1e-5, err_msg=name)
+
+
+def test_default_line_search_changes_nothing_against_twice_as_many():
+    # The default of 4 line-search iterations rests on their giving the terms of 8 (every chain
+    # pays for all of them under vmap); sets from all over the bounds, falls included.
+    runs = [_build(1.0, f"sim.ls_iterations={n}") for n in (4, 8)]
+    sp = runs[0][0]
+    u = jax.random.uniform(jax.random.key(3), (6, sp.size))
+    keys = jax.random.split(jax.random.key(4), 6)
+    a, b = (jax.jit(jax.vmap(run))(jax.vmap(sp.from_unit)(u), keys).terms for _, run in runs)
+    assert len(np.unique(np.round(np.asarray(a.power), 4))) == 6  # six different rollouts
+    for name, x, y in zip(rollout.Terms._fields, a, b):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=name)
 
 
 def test_diagonal_crawls_and_bad_sets_do_not():
