@@ -10,7 +10,8 @@
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its ten processes (four SA variants, six develops); results land in $OUT as each step ends.
+# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its ten processes (four SA
+# variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}

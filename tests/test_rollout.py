@@ -41,9 +41,9 @@ def test_vmap_equals_single_runs():
 
 
 def test_default_line_search_changes_nothing_against_twice_as_many():
-    # The default of 4 line-search iterations rests on their giving the terms of 8 (every chain
-    # pays for all of them under vmap); sets from all over the bounds, falls included.
-    runs = [_build(1.0, f"sim.ls_iterations={n}") for n in (4, 8)]
+    # The default line search (4 iterations) rests on its giving the terms of 8 (every chain pays
+    # for all of them under vmap); sets from all over the bounds, falls included.
+    runs = [_build(1.0), _build(1.0, "sim.ls_iterations=8")]
     sp = runs[0][0]
     u = jax.random.uniform(jax.random.key(3), (6, sp.size))
     keys = jax.random.split(jax.random.key(4), 6)
