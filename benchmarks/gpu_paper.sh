@@ -10,16 +10,14 @@
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}/paper; seg=${SEGMENT_S:-450}; dir=/tmp/paper-run; peak_file=/tmp/paper-peak-mib
-rm -rf "$dir" && mkdir -p "$out" && echo 0 > "$peak_file"
+rm -rf "$dir" && mkdir -p "$out"
 card=$(nvidia-smi --query-gpu=name --format=csv,noheader | head -1)
-( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
-  [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$peak_file"; sleep 1; done ) &
-mon=$!
+. benchmarks/gpu_peak.sh && watch_peak "$peak_file"
 t0=$(date +%s)
 timeout -s TERM -k 120 "$seg" python3 -m mjx_infant.cli develop configs/paper.yaml --run-dir "$dir" "$@" 2>&1 \
   | tr '\r' '\n' | grep -v '^\s*$' > "$out/paper_log.txt"
 rc=${PIPESTATUS[0]}; t1=$(date +%s)
-kill $mon
+kill $peak_pid
 python3 - "$dir/summary.json" "$((t1 - t0))" "$rc" "$(cat "$peak_file")" "$card" <<'PY' | tee "$out/paper_segment.md"
 import json, sys
 s = json.load(open(sys.argv[1]))

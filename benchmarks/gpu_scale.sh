@@ -7,9 +7,7 @@ set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$out/card.txt"
-( peak=0; while true; do m=$(nvidia-smi --query-gpu=memory.used --format=csv,noheader,nounits | head -1)
-  [ "$m" -gt "$peak" ] && peak=$m && echo "$peak" > "$out/peak_mib.txt"; sleep 1; done ) &
-mon=$!
+. benchmarks/gpu_peak.sh && watch_peak "$out/peak_mib.txt"
 for start in cold warm; do
   t0=$(date +%s.%N)
   timeout 170 python3 -m mjx_infant.cli develop configs/paper.yaml --run-dir /tmp/paper-$start --max-iterations 10 \
@@ -20,4 +18,4 @@ done
 echo "peak GPU memory after develop: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/paper_startup.md"
 timeout 330 python3 benchmarks/sa_bench.py --population 256 16384 32768 --chunk 1 --repeats 1 --out "$out/sa_scale.md"
 echo "peak GPU memory after SA scale: $(cat $out/peak_mib.txt) MiB" | tee -a "$out/sa_scale.md"
-kill $mon
+kill $peak_pid

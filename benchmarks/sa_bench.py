@@ -16,7 +16,9 @@ import time
 import jax
 
 import mjx_infant
-from mjx_infant import bench, develop, job, shard
+from mjx_infant import develop, job, shard
+
+from _table import Table, machine_line
 
 
 def _timed(f, *args):
@@ -55,19 +57,14 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
-    lines = [f"Machine: {bench.machine()}. Config: {args.config}{''.join(' --set ' + o for o in args.overrides)}.", "",
-             ("| devices | population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
-              "SA iterations/s | physics steps/s |"), "|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    print("\n".join(lines), flush=True)
+    table = Table(f"{machine_line(args.config, args.overrides)}.", "",
+                  ("| devices | population | episode s | init s (compile + 1 eval) | first chunk s | s / SA iteration | "
+                   "SA iterations/s | physics steps/s |"), "|---:|---:|---:|---:|---:|---:|---:|---:|")
     for p in args.population:
         r = measure(args.config, args.overrides, p, args.chunk, args.repeats)
-        row = (f"| {r['devices']} | {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
-               f"{r['s_per_iteration']:.3f} | {1 / r['s_per_iteration']:.2f} | {r['steps_per_s']:,.0f} |")
-        lines.append(row)
-        print(row, flush=True)
-    if args.out:
-        with open(args.out, "a") as f:
-            f.write("\n" + "\n".join(lines) + "\n")
+        table.row(f"| {r['devices']} | {p} | {r['episode_s']:g} | {r['init_s']:.1f} | {r['first_chunk_s']:.1f} | "
+                  f"{r['s_per_iteration']:.3f} | {1 / r['s_per_iteration']:.2f} | {r['steps_per_s']:,.0f} |")
+    table.append_to(args.out)
 
 
 if __name__ == "__main__":

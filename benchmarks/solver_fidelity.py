@@ -22,7 +22,9 @@ import jax.numpy as jnp
 import numpy as np
 
 import mjx_infant
-from mjx_infant import bench, params as params_lib, rollout
+from mjx_infant import params as params_lib, rollout
+
+from _table import Table, machine_line
 
 TERMS = ("forward", "distance", "tracking", "power")
 VARIANTS = {
@@ -64,12 +66,11 @@ def main() -> None:
     keys = jax.random.split(jax.random.key(args.seed + 1), args.sets)
     ref = terms(args.config, args.overrides, u, keys)
     spread = {k: float(np.std(ref[k])) or 1.0 for k in TERMS}
-    lines = [(f"Machine: {bench.machine()}. Config: {args.config}{''.join(' --set ' + o for o in args.overrides)}, {args.sets} parameter sets {where}, "
-             f"{base.episode.seconds:g} s episodes; reference: Newton {base.sim.solver_iterations} / line search "
-             f"{base.sim.ls_iterations}, of which {int(ref['fell'].sum())} sets fall."), "",
-             "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
-             f"| variant | {' | '.join(TERMS)} | fall verdicts changed |", "|---|" + "---:|" * (len(TERMS) + 1)]
-    print("\n".join(lines), flush=True)
+    table = Table((f"{machine_line(args.config, args.overrides)}, {args.sets} parameter sets {where}, "
+                   f"{base.episode.seconds:g} s episodes; reference: Newton {base.sim.solver_iterations} / line search "
+                   f"{base.sim.ls_iterations}, of which {int(ref['fell'].sum())} sets fall."), "",
+                  "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
+                  f"| variant | {' | '.join(TERMS)} | fall verdicts changed |", "|---|" + "---:|" * (len(TERMS) + 1))
     floor = {"floor (initial velocities x (1 + 1e-4))": [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]}
     for name, overrides in {**floor, **VARIANTS}.items():
         got = terms(args.config, [*args.overrides, *overrides], u, keys)
@@ -77,12 +78,8 @@ def main() -> None:
         for k in TERMS:
             d = np.abs(got[k] - ref[k]) / spread[k]
             cells.append(f"{np.median(d):.2g} / {d.max():.2g}")
-        row = f"| {name} | {' | '.join(cells)} | {int((got['fell'] != ref['fell']).sum())} of {args.sets} |"
-        lines.append(row)
-        print(row, flush=True)
-    if args.out:
-        with open(args.out, "a") as f:
-            f.write("\n" + "\n".join(lines) + "\n")
+        table.row(f"| {name} | {' | '.join(cells)} | {int((got['fell'] != ref['fell']).sum())} of {args.sets} |")
+    table.append_to(args.out)
 
 
 if __name__ == "__main__":
