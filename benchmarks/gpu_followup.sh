@@ -4,13 +4,14 @@
 # 1. The package's own choice of MUJOCO_GL on an image without libEGL.
 # 2. What the physics options cost: SA iterations at 4096 chains with the solver of the earlier
 #    GPU figures (Newton 4 / line search 8, rerun on this card as the baseline), today's default
-#    (4 / 4) and fewer iterations (fidelity trades: benchmarks/solver_fidelity.py measures them).
-#    MJX runs its line search as a scan of ls_iterations conds, which vmap turns into selects:
-#    every chain pays for all of them in each Newton iteration, converged or not.
+#    (4 / 4), 2 line-search iterations (below chaos in benchmarks/solver_fidelity.py), and two
+#    settings that leave the model alone: the inner physics loop unrolled (episode.unroll=5) and
+#    XLA's Triton GEMMs. MJX runs its line search as a scan of ls_iterations conds, which vmap
+#    turns into selects: every chain pays for all of them in each Newton iteration, converged or not.
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its ten processes (four SA
+# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its eleven processes (five SA
 # variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
@@ -18,11 +19,16 @@ out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-60}
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee "$out/card.txt"
 env -u MUJOCO_GL python3 -c "import mjx_infant, os; print('MUJOCO_GL chosen by the package:', os.environ['MUJOCO_GL'])" \
   | tee "$out/egl.txt"
-for variant in "--set sim.ls_iterations=8" "" "--set sim.ls_iterations=2" "--set sim.solver_iterations=2"; do
-  # shellcheck disable=SC2086  # the variant is a list of words
-  timeout $((t + 15)) python3 benchmarks/sa_bench.py --population 4096 --chunk 1 --repeats 1 $variant \
+sa() {  # sa LABEL [--set KEY=VALUE ...]: one SA iteration of 4096 chains, timed; XLA_FLAGS from the caller
+  echo "### $1 (XLA_FLAGS=${XLA_FLAGS:-})" >> "$out/sa_physics.md"; shift
+  timeout $((t + 15)) python3 benchmarks/sa_bench.py --population 4096 --chunk 1 --repeats 1 "$@" \
     --out "$out/sa_physics.md" | tail -1
-done
+}
+sa "baseline: the earlier figures' solver" --set sim.ls_iterations=8
+sa "default"
+sa "line search 2" --set sim.ls_iterations=2
+sa "inner loop unrolled" --set episode.unroll=5
+XLA_FLAGS=--xla_gpu_triton_gemm_any=true sa "Triton GEMMs"
 nvidia-smi --query-gpu=memory.used --format=csv,noheader | sed 's/^/GPU memory in use after the SA variants: /' | tee -a "$out/sa_physics.md"
 [ "${RESUME_CHECKS:-1}" = 1 ] || exit 0
 DET_STEP_TIMEOUT=$t bash benchmarks/gpu_resume.sh

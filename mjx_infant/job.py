@@ -166,7 +166,16 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
     # that init traced (a second trace costs ~10 s of start-up on a CPU).
     mesh = shard.mesh(cfg.anneal.population)
     with jax.set_mesh(mesh):
-        return _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc)
+        return _drive(_Group(run_dirs, cfgs, knobs, ckpts), run, mesh, fresh, max_iterations, desc)
+
+
+class _Group(NamedTuple):
+    """The runs of one program, in run-axis order."""
+
+    dirs: list[Path]
+    cfgs: list
+    knobs: object  # their develop.knobs, stacked
+    ckpts: list[checkpoint.Checkpoints]
 
 
 class Programs(NamedTuple):
@@ -198,8 +207,9 @@ def programs(run: develop.Run, knobs, population: int, mesh) -> Programs:
     return Programs(init, chunk, state_sh, target)
 
 
-def _drive(run_dirs, cfgs, run, knobs, ckpts, mesh, fresh, max_iterations, desc) -> int:
+def _drive(group: _Group, run: develop.Run, mesh, fresh: bool, max_iterations: int | None, desc: str) -> int:
     """`run_group`'s loop: init or restore, then chunks with metrics, checkpoints and stops."""
+    run_dirs, cfgs, knobs, ckpts = group
     cfg, space, total, pop = cfgs[0], run.space, run.schedule.total, cfgs[0].anneal.population
     init, chunk, state_sh, target = programs(run, knobs, pop, mesh)
     primary = shard.is_primary()
