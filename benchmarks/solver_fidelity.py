@@ -1,7 +1,7 @@
 """What cheaper solver settings change in the objective's terms, over many parameter sets.
 
     python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--sets 32]
-        [--initial PARAMS.json --spread 0.05] [--out FILE]
+        [--initial PARAMS.json --spread 0.05] [--only TEXT] [--out FILE]
 
 Draws `--sets` parameter sets uniformly over the whole bounded space (what an annealer visits
 first, most of them falling), or with `--initial` around one parameter set (Gaussian of
@@ -32,6 +32,7 @@ VARIANTS = {
     "Newton 4 / line search 2": ["sim.solver_iterations=4", "sim.ls_iterations=2"],
     "Newton 2 / line search 4": ["sim.solver_iterations=2", "sim.ls_iterations=4"],
     "Newton 2 / line search 2": ["sim.solver_iterations=2", "sim.ls_iterations=2"],
+    "inner loop unrolled x5 (the same model)": ["episode.unroll=5"],
 }
 
 
@@ -53,8 +54,12 @@ def main() -> None:
     ap.add_argument("--initial", default=None, help="parameter JSON to draw the sets around")
     ap.add_argument("--spread", type=float, default=0.05, help="std of the sets around --initial (normalised space)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--only", default="", help="run only the variants whose name contains this text")
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
+    variants = {k: v for k, v in VARIANTS.items() if args.only in k}
+    if not variants:
+        raise SystemExit(f"--only {args.only!r}: no variant's name contains it; the variants are {list(VARIANTS)}")
     base = mjx_infant.load(args.config, args.overrides)
     space = params_lib.space(base.params)
     if args.initial is None:
@@ -72,7 +77,7 @@ def main() -> None:
                   "Each cell: median / largest |change| over the sets, as a share of the reference's standard deviation over the sets.", "",
                   f"| variant | {' | '.join(TERMS)} | fall verdicts changed |", "|---|" + "---:|" * (len(TERMS) + 1))
     floor = {"floor (initial velocities x (1 + 1e-4))": [f"episode.init_noise={base.episode.init_noise * (1 + 1e-4)!r}"]}
-    for name, overrides in {**floor, **VARIANTS}.items():
+    for name, overrides in {**floor, **variants}.items():
         got = terms(args.config, [*args.overrides, *overrides], u, keys)
         cells = []
         for k in TERMS:
