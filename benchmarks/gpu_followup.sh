@@ -24,10 +24,11 @@ sa() {  # sa LABEL [--set KEY=VALUE ...]: one SA iteration of 4096 chains, timed
   timeout $((t + 15)) python3 benchmarks/sa_bench.py --population 4096 --chunk 1 --repeats 1 "$@" \
     --out "$out/sa_physics.md" | tail -1
 }
-sa "baseline: the earlier figures' solver" --set sim.ls_iterations=8
+# The default first: it answers issue 4's target if the call is cut short.
 sa "default"
-sa "line search 2" --set sim.ls_iterations=2
+sa "baseline: the earlier figures' solver" --set sim.ls_iterations=8
 sa "inner loop unrolled" --set episode.unroll=5
+sa "line search 2" --set sim.ls_iterations=2
 XLA_FLAGS=--xla_gpu_triton_gemm_any=true sa "Triton GEMMs"
 nvidia-smi --query-gpu=memory.used --format=csv,noheader | sed 's/^/GPU memory in use after the SA variants: /' | tee -a "$out/sa_physics.md"
 [ "${RESUME_CHECKS:-1}" = 1 ] || exit 0
