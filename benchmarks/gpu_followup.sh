@@ -4,14 +4,15 @@
 # 1. The package's own choice of MUJOCO_GL on an image without libEGL.
 # 2. What the physics options cost: SA iterations at 4096 chains with the solver of the earlier
 #    GPU figures (Newton 4 / line search 8, rerun on this card as the baseline), today's default
-#    (4 / 4), 2 line-search iterations (below chaos in benchmarks/solver_fidelity.py), and two
-#    settings that leave the model alone: the inner physics loop unrolled (episode.unroll=5) and
-#    XLA's Triton GEMMs. MJX runs its line search as a scan of ls_iterations conds, which vmap
-#    turns into selects: every chain pays for all of them in each Newton iteration, converged or not.
+#    (4 / 4), 2 line-search iterations (below chaos in benchmarks/solver_fidelity.py), and XLA's
+#    Triton GEMMs, which leave the model alone. MJX runs its line search as a scan of ls_iterations
+#    conds, which vmap turns into selects: every chain pays for all of them in each Newton
+#    iteration, converged or not. (Run on an H200 on 2026-12-15, with an unrolled inner loop as a
+#    fifth variant that gained nothing: BENCHMARKS.md.)
 # 3. Is the resume difference the card's run-to-run variation or the resume? compare_runs.py names
 #    the first differing iteration: before 10, the stopped run's uninterrupted part already
 #    differs. Then the same with XLA's deterministic scatter/reductions.
-# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its eleven processes (five SA
+# RESUME_CHECKS=0 leaves out part 3. STEP_TIMEOUT bounds each of its ten processes (four SA
 # variants, six develops); results land in $OUT as each step ends.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
@@ -27,7 +28,6 @@ sa() {  # sa LABEL [--set KEY=VALUE ...]: one SA iteration of 4096 chains, timed
 # The default first: it answers issue 4's target if the call is cut short.
 sa "default"
 sa "baseline: the earlier figures' solver" --set sim.ls_iterations=8
-sa "inner loop unrolled" --set episode.unroll=5
 sa "line search 2" --set sim.ls_iterations=2
 XLA_FLAGS=--xla_gpu_triton_gemm_any=true sa "Triton GEMMs"
 nvidia-smi --query-gpu=memory.used --format=csv,noheader | sed 's/^/GPU memory in use after the SA variants: /' | tee -a "$out/sa_physics.md"

@@ -32,7 +32,9 @@ VARIANTS = {
     "Newton 4 / line search 2": ["sim.solver_iterations=4", "sim.ls_iterations=2"],
     "Newton 2 / line search 4": ["sim.solver_iterations=2", "sim.ls_iterations=4"],
     "Newton 2 / line search 2": ["sim.solver_iterations=2", "sim.ls_iterations=2"],
-    "inner loop unrolled x5 (the same model)": ["episode.unroll=5"],
+    # Fewer steps per episode, the same control substeps: a change of model, for what it would save.
+    "timestep 0.003 (1,000 steps in 3 s)": ["sim.timestep=0.003"],
+    "timestep 0.004 (750 steps in 3 s)": ["sim.timestep=0.004"],
 }
 
 

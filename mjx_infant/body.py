@@ -97,7 +97,8 @@ class SimConfig:
     timestep: float = param(0.002, lo=0, lo_open=True, hi=0.02)
     solver_iterations: int = param(4, lo=1, hi=100)
     # MJX runs every line-search iteration for every chain under vmap, converged or not; 4 gave
-    # bit-identical terms to 8 on 96 parameter sets (BENCHMARKS.md, solver_fidelity.py), 9 % faster on CPU.
+    # bit-identical terms to 8 on 96 parameter sets (BENCHMARKS.md, solver_fidelity.py), with 9 % more
+    # steps/s on CPU and 12 % less time per SA iteration on an H200.
     ls_iterations: int = param(4, lo=1, hi=100)
     integrator: str = param("euler", choices=("euler", "implicitfast"))
     joint_limits: bool = param(True, doc="hard joint-range constraints (each adds solver rows)")

@@ -35,8 +35,6 @@ from mjx_infant.params import Params, Space
 class EpisodeConfig:
     seconds: float = param(3.0, lo=0.01, hi=600.0)
     control_substeps: int = param(5, lo=1, hi=100, doc="physics steps per control step")
-    # Speed only: XLA sees `unroll` physics steps per iteration of the compiled inner loop.
-    unroll: int = param(1, lo=1, hi=100, doc="physics steps per compiled loop iteration (speed, not model)")
     init_noise: float = param(0.02, lo=0.0, hi=1.0, doc="std of the initial joint velocities [rad/s]")
     fall_height: float = param(0.10, lo=0.0, hi=1.0, doc="upper-body height below which it has fallen [m]")
     fall_roll: float = param(1.0, lo=0.1, hi=3.2, doc="upper-body roll beyond which it has fallen [rad]")
@@ -134,7 +132,7 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = Fa
                 return (d, track, power, dist), None
 
             (d_new, track, power, dist), _ = jax.lax.scan(physics_step, (d, zero, zero, zero), None,
-                                                          length=episode.control_substeps, unroll=episode.unroll)
+                                                          length=episode.control_substeps)
             ok = jnp.isfinite(d_new.qpos).all() & jnp.isfinite(d_new.qvel).all() & jnp.isfinite(track + power)
             dead = acc.nonfinite | ~ok
             d = jax.tree.map(lambda new, old: jnp.where(dead, old, new), d_new, d)
