@@ -1,4 +1,4 @@
-"""What cheaper solver settings change in the objective's terms, over many parameter sets.
+"""What cheaper solver settings (and larger timesteps) change in the objective's terms, over many parameter sets.
 
     python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--sets 32]
         [--initial PARAMS.json --spread 0.05] [--only TEXT] [--out FILE]
