@@ -1,4 +1,5 @@
-"""What cheaper solver settings (and larger timesteps) change in the objective's terms, over many parameter sets.
+"""What cheaper solver settings (larger timesteps, the Warp backend) change in the objective's terms,
+over many parameter sets.
 
     python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--sets 32]
         [--initial PARAMS.json --spread 0.05] [--only TEXT] [--out FILE]
@@ -35,6 +36,8 @@ VARIANTS = {
     # Fewer steps per episode, the same control substeps: a change of model, for what it would save.
     "timestep 0.003 (1,000 steps in 3 s)": ["sim.timestep=0.003"],
     "timestep 0.004 (750 steps in 3 s)": ["sim.timestep=0.004"],
+    # Another implementation of the same model: MuJoCo Warp (needs warp-lang; runs on CPU too).
+    "MJX Warp backend": ["sim.impl=warp"],
 }
 
 
@@ -42,7 +45,7 @@ def terms(config: str, overrides: list[str], u: jax.Array, keys: jax.Array) -> d
     cfg = mjx_infant.load(config, overrides)
     infant = mjx_infant.build(cfg)
     space = params_lib.space(cfg.params)
-    run, _ = rollout.make_rollout(infant, space, cfg.episode)
+    run, _ = rollout.make_rollout(infant, space, cfg.episode, worlds=len(u))
     out = jax.jit(jax.vmap(run))(jax.vmap(space.from_unit)(u), keys).terms
     return {k: np.asarray(getattr(out, k)) for k in (*TERMS, "fell")}
 

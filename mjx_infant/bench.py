@@ -46,9 +46,11 @@ def start_states(infant: infant_lib.Infant, batch: int, seed: int = 0):
     return np.tile(data.qpos, (batch, 1)), qvel, np.asarray(data.ctrl).copy()
 
 
-def _mjx_runner(mjx_model: mjx.Model, steps: int):
-    def run(d: mjx.Data) -> jax.Array:
-        d, _ = jax.lax.scan(lambda d, _: (mjx.step(mjx_model, d), None), d, None, length=steps)
+def _mjx_runner(mjx_model: mjx.Model, d0: mjx.Data, steps: int):
+    def run(qpos: jax.Array, qvel: jax.Array) -> jax.Array:
+        # The replace happens inside the vmap: Warp's shared contact pool must stay unbatched.
+        d, _ = jax.lax.scan(lambda d, _: (mjx.step(mjx_model, d), None), d0.replace(qpos=qpos, qvel=qvel), None,
+                            length=steps)
         return d.qpos
 
     return jax.jit(jax.vmap(run))
@@ -56,18 +58,18 @@ def _mjx_runner(mjx_model: mjx.Model, steps: int):
 
 def bench_mjx(infant: infant_lib.Infant, batch: int, steps: int, repeats: int = 3) -> Row:
     qpos, qvel, ctrl = start_states(infant, batch)
-    d0 = mjx.make_data(infant.mjx_model).replace(ctrl=jnp.asarray(ctrl))
-    d0 = jax.vmap(lambda q, v: d0.replace(qpos=q, qvel=v))(jnp.asarray(qpos), jnp.asarray(qvel))
-    run = _mjx_runner(infant.mjx_model, steps)
+    d0 = infant.crawl_data(batch).replace(ctrl=jnp.asarray(ctrl))
+    qpos, qvel = jnp.asarray(qpos), jnp.asarray(qvel)
+    run = _mjx_runner(infant.mjx_model, d0, steps)
     t0 = time.perf_counter()
-    out = jax.block_until_ready(run(d0))
+    out = jax.block_until_ready(run(qpos, qvel))
     first = time.perf_counter() - t0
     if not np.all(np.isfinite(np.asarray(out))):
         raise FloatingPointError(f"MJX rollout at batch {batch} produced non-finite states")
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        jax.block_until_ready(run(d0))
+        jax.block_until_ready(run(qpos, qvel))
         times.append(time.perf_counter() - t0)
     best = min(times)
     return Row("mjx", batch, steps, best, max(first - best, 0.0))
@@ -79,7 +81,7 @@ def bench_rollout(infant: infant_lib.Infant, batch: int, steps: int, repeats: in
     sub = cfg.episode.control_substeps
     episode = dataclasses.replace(cfg.episode, seconds=steps * infant.model.opt.timestep)
     space = params_lib.space(cfg.params)
-    run, _ = rollout.make_rollout(infant, space, episode)
+    run, _ = rollout.make_rollout(infant, space, episode, worlds=batch)
     u = jax.random.uniform(jax.random.key(0), (batch, space.size), minval=0.3, maxval=0.7)
     p = jax.vmap(space.from_unit)(u)
     keys = jax.random.split(jax.random.key(1), batch)
@@ -144,5 +146,6 @@ def report(rows: list[Row], command: str, infant: infant_lib.Infant) -> str:
             f"Machine: {machine()}.\n"
             f"Model: nq={m.nq}, nv={m.nv}, nu={m.nu}, {len(infant.idx.candidates)} contact candidates "
             f"(condim 3 pyramidal), timestep {m.opt.timestep}s, Newton {sim.solver_iterations} iterations / "
-            f"{sim.ls_iterations} line search, joint limits {'on' if sim.joint_limits else 'off'}.\n\n"
+            f"{sim.ls_iterations} line search, joint limits {'on' if sim.joint_limits else 'off'}, "
+            f"MJX backend {sim.impl}.\n\n"
             + table(rows) + "\n")

@@ -102,6 +102,8 @@ class SimConfig:
     ls_iterations: int = param(4, lo=1, hi=100)
     integrator: str = param("euler", choices=("euler", "implicitfast"))
     joint_limits: bool = param(True, doc="hard joint-range constraints (each adds solver rows)")
+    impl: str = param("jax", choices=("jax", "warp"),
+                      doc="MJX backend: jax (any device) or warp (MuJoCo Warp kernels, CUDA or CPU; needs warp-lang)")
 
 
 class Joint(NamedTuple):
@@ -162,6 +164,9 @@ def contact_candidates() -> tuple[tuple[str, int, str], ...]:
 
 
 CANDIDATES = contact_candidates()
+# Contact sensor fields (mjtConDataField bits): found, force (3, contact frame), dist.
+TOUCH_DATA = sum(1 << int(f) for f in (mujoco.mjtConDataField.mjCONDATA_FOUND, mujoco.mjtConDataField.mjCONDATA_FORCE,
+                                       mujoco.mjtConDataField.mjCONDATA_DIST))
 TIPS = ("l_hand_contact", "r_hand_contact", "l_knee_contact", "r_knee_contact")  # per limb, the CPG's tip
 
 
@@ -304,6 +309,14 @@ def _assemble(body: BodyConfig, floor: floor_law.FloorConfig, sim: SimConfig) ->
         lim = body.torque_limits[jt.kind]
         spec.add_actuator(name=jt.name, target=jt.name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                           ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[-lim, lim], gear=[1, 0, 0, 0, 0, 0])
+    if sim.impl == "warp":
+        # Warp keeps one contact pool for all worlds (no fixed per-world slots), so touch is read
+        # through a contact sensor per candidate; sensors do not act on the physics.
+        for name, _, _ in CANDIDATES:
+            spec.add_sensor(name=f"{name}_touch", type=mujoco.mjtSensor.mjSENS_CONTACT,
+                            objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=name, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname="floor",
+                            intprm=[TOUCH_DATA, 1, 1])  # reduce "mindist", one slot
+        spec.add_numeric(name="contact_sensor_maxmatch", data=[1])  # a sphere-plane pair makes one contact
     return spec
 
 

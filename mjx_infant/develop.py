@@ -125,13 +125,14 @@ def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate), reheat=f(cfg.reheat))
 
 
-def make_run(infant, config, chunk_size: int) -> Run:
+def make_run(infant, config, chunk_size: int, runs: int = 1) -> Run:
     """`config` is the whole `infant.Config`; only its static part is used (see `NUMERIC`): the
-    numbers come in as `Knobs` (`knobs(config, run.space)` gives the config's own)."""
+    numbers come in as `Knobs` (`knobs(config, run.space)` gives the config's own). `runs`: how
+    many runs the caller stacks on a leading axis (a sweep group), for the backend's buffers."""
     a = config.anneal
     space = params_lib.space(config.params)
     sched = schedule_lib.make(config.schedule, space)
-    run_one, _ = rollout.make_rollout(infant, space, config.episode)
+    run_one, _ = rollout.make_rollout(infant, space, config.episode, worlds=a.population * runs)
     # jit: traced under one mesh (job.run_group), init and chunk call it with the same types, so the
     # rollout is traced (and batched) once.
     evaluate = jax.jit(jax.vmap(run_one, in_axes=(0, 0, None)))

@@ -52,20 +52,32 @@ class Infant:
     touch: touch_lib.Touch
     qpos0: np.ndarray  # the crawl posture
 
-    def crawl_data(self) -> mjx.Data:
-        """An MJX state at rest in the crawl posture."""
+    def crawl_data(self, worlds: int = 1) -> mjx.Data:
+        """An MJX state at rest in the crawl posture. `worlds`: how many copies of it one batched
+        call will step (Warp sizes its contact pool, shared by all worlds, from it)."""
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.qpos0
         mujoco.mj_forward(self.model, data)
-        return mjx.put_data(self.model, data, device=jax.local_devices()[0])
+        if self.mjx_model.impl != mjx.Impl.WARP:
+            return mjx.put_data(self.model, data, device=jax.local_devices()[0])
+        # Each candidate sphere makes at most one contact with the floor, and each contact at most
+        # 2 (condim - 1) pyramid edges; the joint limits add one row each: no buffer can overflow.
+        ncand = len(self.idx.candidates)
+        rows = ncand * 2 * (int(self.model.geom_condim[self.idx.candidates].max()) - 1) + self.model.njnt
+        return mjx.put_data(self.model, data, device=jax.local_devices()[0], impl="warp",
+                            naconmax=ncand * max(1, worlds), njmax=rows)
 
 
 def build(config: Config = Config()) -> Infant:
     model = body_lib.build_model(config.body, config.floor, config.sim)
     # This process's own device: MJX's default, jax.devices()[0], belongs to process 0 on a multi-host run.
-    mjx_model = mjx.put_model(model, device=jax.local_devices()[0])
+    try:
+        mjx_model = mjx.put_model(model, device=jax.local_devices()[0], impl=config.sim.impl)
+    except (ImportError, RuntimeError, ValueError) as e:
+        raise config_lib.ConfigError(f"sim.impl={config.sim.impl!r} cannot run here: {e}") from e
     idx = body_lib.indices(model)
-    return Infant(config=config, model=model, mjx_model=mjx_model, idx=idx, touch=touch_lib.make(mjx_model, idx),
+    return Infant(config=config, model=model, mjx_model=mjx_model, idx=idx,
+                  touch=touch_lib.make(model, mjx_model, idx),
                   qpos0=body_lib.crawl_qpos(model, config.body, config.posture))
 
 

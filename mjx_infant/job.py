@@ -159,7 +159,7 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
                               "(a shape or structure), so the two cannot run as one program")
     cfg = cfgs[0]
     enable_compile_cache(cfg.run.compile_cache)
-    run = develop.make_run(infant_lib.build(cfg), cfg, cfg.run.chunk)
+    run = develop.make_run(infant_lib.build(cfg), cfg, cfg.run.chunk, runs=len(run_dirs))
     knobs = _stack([develop.knobs(c, run.space) for c in cfgs])
     ckpts = [checkpoint.Checkpoints(d / "checkpoints", keep=cfg.run.keep_checkpoints) for d in run_dirs]
     # Traced under the mesh, init and chunk see the same array types, so chunk reuses the rollout

@@ -12,9 +12,10 @@ The objective's terms, integrated over the episode:
   work is not recovered by the infant's muscles: braking costs effort too);
 - eye_height: time average of the eyes' height;
 - fell / fall_time: the upper body dropped below `fall_height` or rolled past `fall_roll`;
-- nonfinite / nonfinite_time: the state became NaN or infinite. From then on the physics state is
-  frozen at its last finite value, so every term stays finite (one bad candidate never turns a
-  population's statistics into NaN).
+- nonfinite / nonfinite_time: the state became NaN or infinite (or, on the Warp backend, a
+  contact or constraint buffer overflowed, which the sizes `crawl_data` sets rule out). From then
+  on the physics state is frozen at its last finite value, so every term stays finite (one bad
+  candidate never turns a population's statistics into NaN).
 Traces, on request only, are per control step.
 """
 from __future__ import annotations
@@ -83,9 +84,11 @@ def _roll(d: mjx.Data, body_id: int) -> jax.Array:
     return jnp.arctan2(r[2, 1], r[2, 2])
 
 
-def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = False) -> tuple[Callable, control.Gait]:
+def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = False,
+                 worlds: int = 1) -> tuple[Callable, control.Gait]:
     """Builds the pure rollout function and the default gait leaves for it (from the infant's
-    config: its gait, reflex and tones sections)."""
+    config: its gait, reflex and tones sections). `worlds`: the most rollouts one batched call
+    runs (the Warp backend sizes its shared contact pool from it; the JAX backend ignores it)."""
     m, mx, idx = infant.model, infant.mjx_model, infant.idx
     dt = float(m.opt.timestep)
     dt_ctrl = dt * episode.control_substeps
@@ -95,7 +98,8 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = Fa
     qidx, didx, tips = idx.qpos, idx.dof, idx.tips
     upper = m.body("upper_body").id
     eyes = idx.eyes_site
-    d_init = infant.crawl_data()
+    d_init = infant.crawl_data(worlds)
+    warp = mx.impl == mjx.Impl.WARP
     c = infant.config
     default_gait = control.gait(c.gait, c.reflex, c.tones)
 
@@ -134,8 +138,10 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = Fa
             (d_new, track, power, dist), _ = jax.lax.scan(physics_step, (d, zero, zero, zero), None,
                                                           length=episode.control_substeps)
             ok = jnp.isfinite(d_new.qpos).all() & jnp.isfinite(d_new.qvel).all() & jnp.isfinite(track + power)
+            if warp:  # a full Warp buffer drops contacts or rows: the state is no longer trustworthy
+                ok = ok & (d_new._impl.overflow == 0)
             dead = acc.nonfinite | ~ok
-            d = jax.tree.map(lambda new, old: jnp.where(dead, old, new), d_new, d)
+            d = d_new.where(dead, d)
             live = (~dead).astype(jnp.float32)
             t_end = (k + 1) * dt_ctrl
             z, roll = d.qpos[2], _roll(d, upper)

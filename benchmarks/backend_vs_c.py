@@ -1,0 +1,67 @@
+"""How closely each MJX backend follows MuJoCo C (float64, the reference implementation).
+
+    python benchmarks/backend_vs_c.py [--batch 8] [--steps 500] [--out FILE]
+
+Open loop from `bench.start_states` (the settled crawl posture with small random joint velocities,
+hold torques applied): MuJoCo C's `mj_step`, MJX's JAX backend and MJX's Warp backend step the same
+states; the table gives the largest distance of the upper body's position from C's over the batch.
+"""
+from __future__ import annotations
+
+import argparse
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from mujoco import mjx
+
+from mjx_infant import bench, infant as infant_lib
+
+from _table import Table
+
+
+def c_positions(inf, qpos, qvel, ctrl, steps: int) -> np.ndarray:
+    out = np.zeros((len(qpos), steps, 3))
+    for b in range(len(qpos)):
+        d = mujoco.MjData(inf.model)
+        d.qpos[:], d.qvel[:], d.ctrl[:] = qpos[b], qvel[b], ctrl
+        for k in range(steps):
+            mujoco.mj_step(inf.model, d)
+            out[b, k] = d.qpos[:3]
+    return out
+
+
+def mjx_positions(inf, qpos, qvel, ctrl, steps: int) -> np.ndarray:
+    d0 = inf.crawl_data(len(qpos)).replace(ctrl=jnp.asarray(ctrl))
+
+    def run(q, v):
+        step = lambda d, _: (lambda d: (d, d.qpos[:3]))(mjx.step(inf.mjx_model, d))  # noqa: E731
+        return jax.lax.scan(step, d0.replace(qpos=q, qvel=v), None, length=steps)[1]
+
+    return np.asarray(jax.jit(jax.vmap(run))(jnp.asarray(qpos), jnp.asarray(qvel)))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--batch", type=int, default=8)
+    ap.add_argument("--steps", type=int, default=500)
+    ap.add_argument("--out", default=None, help="append the markdown table to this file")
+    args = ap.parse_args()
+    pos = {}
+    for impl in ("jax", "warp"):
+        inf = infant_lib.build(infant_lib.load(None, [f"sim.impl={impl}"]))
+        qpos, qvel, ctrl = bench.start_states(inf, args.batch)
+        pos.setdefault("C", c_positions(inf, qpos, qvel, ctrl, args.steps))
+        pos[impl] = mjx_positions(inf, qpos, qvel, ctrl, args.steps)
+    table = Table(f"Machine: {bench.machine()}. Default config, {args.batch} settled crawl states, hold torques.", "",
+                  "| physics steps | JAX backend vs C [m] | Warp backend vs C [m] | Warp vs JAX [m] |",
+                  "|---:|---:|---:|---:|")
+    err = lambda a, b, k: np.abs(pos[a][:, k] - pos[b][:, k]).max()  # noqa: E731
+    for k in sorted({min(n, args.steps) - 1 for n in (50, 100, 200, 500, args.steps)}):
+        table.row(f"| {k + 1} | {err('jax', 'C', k):.2e} | {err('warp', 'C', k):.2e} | {err('warp', 'jax', k):.2e} |")
+    table.append_to(args.out)
+
+
+if __name__ == "__main__":
+    main()
