@@ -19,13 +19,12 @@ sa() {  # sa LABEL POPULATION [--set KEY=VALUE ...]
   timeout "$t" python3 benchmarks/sa_bench.py --population "$p" --chunk 1 --repeats 2 "$@" \
     --out "$out/sa_backend.md" | tail -1
 }
-bench() {  # bench IMPL: bare physics and the closed loop, 200 steps
+bench() {  # bench IMPL: bare physics and the closed loop, 200 steps, 4096 worlds
   timeout "$t" mjx-infant bench --batch 4096 --closed-loop 4096 --steps 200 --repeats 2 --c-threads 0 \
     --set sim.impl="$1" --append "$out/bench_backend.md" | tail -3
 }
-if [ "$which" != warp ]; then
+if [ "$which" != warp ]; then  # the JAX backend's physics-only rows are in BENCHMARKS.md already
   sa "JAX backend (default)" 4096
-  bench jax
 fi
 if [ "$which" != jax ]; then
   python3 -c "import warp; print('warp', warp.__version__)" | tee -a "$out/card.txt" || exit 1
