@@ -6,7 +6,8 @@
 #   WARP_PARTS="a b" bash benchmarks/gpu_warp.sh [jax|warp|all]
 # WARP_PARTS: pieces of a warp-lang tarball (xz) to unpack into /tmp/site first (the wheel, 150 MB,
 # is larger than what one device call carries). "jax" runs only the JAX rows, "warp" only the
-# Warp rows, "all" (the default) both. STEP_TIMEOUT bounds each process; results land in $OUT.
+# Warp rows, "all" (the default) both; BIG=1 adds Warp at 16384 chains. STEP_TIMEOUT bounds each
+# process; results land in $OUT.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1
 out=${OUT:-/tmp}; t=${STEP_TIMEOUT:-240}; which=${1:-all}
@@ -30,6 +31,6 @@ if [ "$which" != jax ]; then
   python3 -c "import warp; print('warp', warp.__version__)" | tee -a "$out/card.txt" || exit 1
   sa "Warp backend" 4096 --set sim.impl=warp
   bench warp
-  sa "Warp backend" 16384 --set sim.impl=warp
+  [ "${BIG:-0}" = 1 ] && sa "Warp backend" 16384 --set sim.impl=warp
 fi
 nvidia-smi --query-gpu=memory.used --format=csv,noheader | sed 's/^/GPU memory in use at the end: /' | tee -a "$out/card.txt"
