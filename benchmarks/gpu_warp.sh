@@ -17,7 +17,7 @@ fi
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader | tee -a "$out/card.txt"
 sa() {  # sa LABEL POPULATION [--set KEY=VALUE ...]
   echo "### $1" >> "$out/sa_backend.md"; local p=$2; shift 2
-  timeout "$t" python3 benchmarks/sa_bench.py --population "$p" --chunk 1 --repeats 2 "$@" \
+  timeout "$t" python3 benchmarks/sa_bench.py --population "$p" --chunk 1 --repeats 1 "$@" \
     --out "$out/sa_backend.md" | tail -1
 }
 bench() {  # bench IMPL: bare physics and the closed loop, 200 steps, 4096 worlds
