@@ -24,12 +24,15 @@ bench() {  # bench IMPL: bare physics and the closed loop, 200 steps, 4096 world
   timeout "$t" mjx-infant bench --batch 4096 --closed-loop 4096 --steps 200 --repeats 2 --c-threads 0 \
     --set sim.impl="$1" --append "$out/bench_backend.md" | tail -3
 }
+# Warp first (the new figure, if the call is cut short), then the JAX baseline on the same card.
+if [ "$which" != jax ]; then
+  python3 -c "import warp; print('warp', warp.__version__)" | tee -a "$out/card.txt" || exit 1
+  sa "Warp backend" 4096 --set sim.impl=warp
+fi
 if [ "$which" != warp ]; then  # the JAX backend's physics-only rows are in BENCHMARKS.md already
   sa "JAX backend (default)" 4096
 fi
 if [ "$which" != jax ]; then
-  python3 -c "import warp; print('warp', warp.__version__)" | tee -a "$out/card.txt" || exit 1
-  sa "Warp backend" 4096 --set sim.impl=warp
   bench warp
   [ "${BIG:-0}" = 1 ] && sa "Warp backend" 16384 --set sim.impl=warp
 fi
