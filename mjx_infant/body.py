@@ -314,7 +314,8 @@ def _assemble(body: BodyConfig, floor: floor_law.FloorConfig, sim: SimConfig) ->
         # through a contact sensor per candidate; sensors do not act on the physics.
         for name, _, _ in CANDIDATES:
             spec.add_sensor(name=f"{name}_touch", type=mujoco.mjtSensor.mjSENS_CONTACT,
-                            objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=name, reftype=mujoco.mjtObj.mjOBJ_GEOM, refname="floor",
+                            objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=name,
+                            reftype=mujoco.mjtObj.mjOBJ_GEOM, refname="floor",
                             intprm=[TOUCH_DATA, 1, 1])  # reduce "mindist", one slot
         spec.add_numeric(name="contact_sensor_maxmatch", data=[1])  # a sphere-plane pair makes one contact
     return spec
