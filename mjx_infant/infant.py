@@ -74,7 +74,8 @@ def build(config: Config = Config()) -> Infant:
     try:
         mjx_model = mjx.put_model(model, device=jax.local_devices()[0], impl=config.sim.impl)
     except (ImportError, RuntimeError, ValueError) as e:
-        raise config_lib.ConfigError(f"sim.impl={config.sim.impl!r} cannot run here: {e}") from e
+        hint = ' (install the extra: pip install -e ".[warp]")' if config.sim.impl == "warp" else ""
+        raise config_lib.ConfigError(f"sim.impl={config.sim.impl!r} cannot run here: {e}{hint}") from e
     idx = body_lib.indices(model)
     return Infant(config=config, model=model, mjx_model=mjx_model, idx=idx,
                   touch=touch_lib.make(model, mjx_model, idx),

@@ -1,8 +1,9 @@
 """MJX's Warp backend (`sim.impl=warp`), run on the CPU: its touch sensors read what MuJoCo C reads,
-and the closed loop runs batched through the job's programs."""
+the closed loop runs batched through the job's programs, and without warp-lang the error says so."""
 import jax
 import jax.numpy as jnp
 import mujoco
+import mujoco.mjx.warp
 import numpy as np
 import pytest
 from mujoco import mjx
@@ -53,3 +54,9 @@ def test_warp_job_programs_run_the_closed_loop():
     assert not np.asarray(state.aux.nonfinite).any()
     assert np.asarray(metrics["iteration"]).tolist() == [[0, 1], [0, 1]]
     assert not np.array_equal(np.asarray(state.x[0]), np.asarray(state.x[1]))  # two seeds, two runs
+
+
+def test_missing_warp_is_a_config_error(monkeypatch):
+    monkeypatch.setattr(mujoco.mjx.warp, "WARP_INSTALLED", False)
+    with pytest.raises(config_lib.ConfigError, match=r"sim\.impl='warp'.*warp-lang is not installed.*\.\[warp\]"):
+        mjx_infant.build(infant_lib.load(None, ["sim.impl=warp"]))
