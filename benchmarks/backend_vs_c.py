@@ -22,11 +22,19 @@ from mjx_infant import bench, infant as infant_lib
 from _table import Table
 
 
+FIELDS = ("qfrc_bias", "qfrc_constraint", "qacc")
+
+
+def _c_data(inf, qpos, qvel, ctrl) -> mujoco.MjData:
+    d = mujoco.MjData(inf.model)
+    d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, qvel, ctrl
+    return d
+
+
 def c_positions(inf, qpos, qvel, ctrl, steps: int) -> np.ndarray:
     out = np.zeros((len(qpos), steps, 3))
     for b in range(len(qpos)):
-        d = mujoco.MjData(inf.model)
-        d.qpos[:], d.qvel[:], d.ctrl[:] = qpos[b], qvel[b], ctrl
+        d = _c_data(inf, qpos[b], qvel[b], ctrl)
         for k in range(steps):
             mujoco.mj_step(inf.model, d)
             out[b, k] = d.qpos[:3]
@@ -53,15 +61,11 @@ def forward_fields(inf, qpos, qvel, ctrl) -> dict[str, np.ndarray]:
 def c_forward_fields(inf, qpos, qvel, ctrl) -> dict[str, np.ndarray]:
     out = {f: [] for f in FIELDS}
     for q, v in zip(qpos, qvel):
-        d = mujoco.MjData(inf.model)
-        d.qpos[:], d.qvel[:], d.ctrl[:] = q, v, ctrl
+        d = _c_data(inf, q, v, ctrl)
         mujoco.mj_forward(inf.model, d)
         for f in FIELDS:
             out[f].append(getattr(d, f).copy())
     return {f: np.asarray(x) for f, x in out.items()}
-
-
-FIELDS = ("qfrc_bias", "qfrc_constraint", "qacc")
 
 
 def main() -> None:

@@ -5,8 +5,9 @@
 # 28 limits); Warp's works on the active rows and stops once every world has converged.
 #   WARP_PARTS="a b" bash benchmarks/gpu_warp.sh [jax|warp|all]
 # WARP_PARTS: pieces of a warp-lang tarball (xz) to unpack into /tmp/site first (the wheel, 150 MB,
-# is larger than what one device call carries; benchmarks/warp_pieces.sh makes the pieces). "jax" runs only the JAX rows, "warp" only the
-# Warp rows, "all" (the default) both; BIG=1 adds Warp at 16384 chains. STEP_TIMEOUT bounds each
+# is larger than what one device call carries; benchmarks/warp_pieces.sh makes the pieces).
+# "jax" runs only the JAX rows, "warp" only the Warp rows, "all" (the default) both; BIG=1 adds
+# Warp at 16384 chains. STEP_TIMEOUT bounds each
 # process; results land in $OUT.
 set -uo pipefail
 export XLA_PYTHON_CLIENT_PREALLOCATE=false PYTHONUNBUFFERED=1

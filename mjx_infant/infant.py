@@ -14,7 +14,7 @@ from mjx_infant import config as config_lib
 from mjx_infant import touch as touch_lib
 from mjx_infant.control import GaitConfig, ReflexConfig, ToneConfig
 from mjx_infant.develop import AnnealConfig, RunConfig
-from mjx_infant.floor import FloorConfig
+from mjx_infant.floor import EDGES, FloorConfig
 from mjx_infant.objective import ObjectiveConfig
 from mjx_infant.params import ParamsConfig
 from mjx_infant.rollout import EpisodeConfig
@@ -60,12 +60,11 @@ class Infant:
         mujoco.mj_forward(self.model, data)
         if self.mjx_model.impl != mjx.Impl.WARP:
             return mjx.put_data(self.model, data, device=jax.local_devices()[0])
-        # Each candidate sphere makes at most one contact with the floor, and each contact at most
-        # 2 (condim - 1) pyramid edges; the joint limits add one row each: no buffer can overflow.
+        # Each candidate sphere makes at most one contact with the floor, each contact EDGES pyramid
+        # rows, and each joint limit one row: no buffer can overflow.
         ncand = len(self.idx.candidates)
-        rows = ncand * 2 * (int(self.model.geom_condim[self.idx.candidates].max()) - 1) + self.model.njnt
         return mjx.put_data(self.model, data, device=jax.local_devices()[0], impl="warp",
-                            naconmax=ncand * max(1, worlds), njmax=rows)
+                            naconmax=ncand * max(1, worlds), njmax=ncand * EDGES + self.model.njnt)
 
 
 def build(config: Config = Config()) -> Infant:
