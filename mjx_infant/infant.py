@@ -52,13 +52,18 @@ class Infant:
     touch: touch_lib.Touch
     qpos0: np.ndarray  # the crawl posture
 
+    @property
+    def warp(self) -> bool:
+        """Whether the MJX model runs on MuJoCo Warp (`sim.impl=warp`) rather than the JAX backend."""
+        return self.mjx_model.impl == mjx.Impl.WARP
+
     def crawl_data(self, worlds: int = 1) -> mjx.Data:
         """An MJX state at rest in the crawl posture. `worlds`: how many copies of it one batched
         call will step (Warp sizes its contact pool, shared by all worlds, from it)."""
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.qpos0
         mujoco.mj_forward(self.model, data)
-        if self.mjx_model.impl != mjx.Impl.WARP:
+        if not self.warp:
             return mjx.put_data(self.model, data, device=jax.local_devices()[0])
         # Each candidate sphere makes at most one contact with the floor, each contact EDGES pyramid
         # rows, and each joint limit one row: no buffer can overflow.

@@ -99,7 +99,6 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = Fa
     upper = m.body("upper_body").id
     eyes = idx.eyes_site
     d_init = infant.crawl_data(worlds)
-    warp = mx.impl == mjx.Impl.WARP
     c = infant.config
     default_gait = control.gait(c.gait, c.reflex, c.tones)
 
@@ -138,7 +137,7 @@ def make_rollout(infant, space: Space, episode: EpisodeConfig, traces: bool = Fa
             (d_new, track, power, dist), _ = jax.lax.scan(physics_step, (d, zero, zero, zero), None,
                                                           length=episode.control_substeps)
             ok = jnp.isfinite(d_new.qpos).all() & jnp.isfinite(d_new.qvel).all() & jnp.isfinite(track + power)
-            if warp:  # a full Warp buffer drops contacts or rows: the state is no longer trustworthy
+            if infant.warp:  # a full Warp buffer drops contacts or rows: the state is no longer trustworthy
                 ok = ok & (d_new._impl.overflow == 0)
             dead = acc.nonfinite | ~ok
             d = d_new.where(dead, d)

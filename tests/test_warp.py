@@ -1,41 +1,15 @@
-"""MJX's Warp backend (`sim.impl=warp`), run on the CPU: its touch sensors read what MuJoCo C reads,
-the closed loop runs batched through the job's programs, and without warp-lang the error says so."""
+"""MJX's Warp backend (`sim.impl=warp`), run on the CPU: the closed loop runs batched through the
+job's programs, and without warp-lang the error says so. Warp against MuJoCo C, and its touch
+sensors, are in test_mjx.py with the JAX backend's."""
 import jax
 import jax.numpy as jnp
 import mujoco
 import mujoco.mjx.warp
 import numpy as np
 import pytest
-from mujoco import mjx
 
 import mjx_infant
-from mjx_infant import config as config_lib, develop, infant as infant_lib, job, shard, touch
-
-
-@pytest.fixture(scope="module")
-def warp_infant():
-    return mjx_infant.build(infant_lib.load(None, ["sim.impl=warp"]))
-
-
-def test_touch_sensors_read_mujoco_c(infant, warp_infant):
-    """On the settled crawl state, the Warp reading (contact sensors) equals MuJoCo C's contacts
-    and `mj_contactForce`, candidate by candidate."""
-    data = infant_lib.settle(infant)
-    mujoco.mj_forward(infant.model, data)
-    force = np.zeros(len(infant.idx.candidates))
-    f6 = np.zeros(6)
-    for i, c in enumerate(data.contact[: data.ncon]):
-        if c.dist < 0:
-            mujoco.mj_contactForce(infant.model, data, i, f6)
-            force[list(infant.idx.candidates).index(c.geom[1] if c.geom[0] == infant.idx.floor else c.geom[0])] = f6[0]
-    assert (force > 0).sum() == 4  # hands and knees, as the posture intends
-
-    d0 = warp_infant.crawl_data(1)
-    read = jax.jit(jax.vmap(lambda q, v, u: touch.read(warp_infant.touch, mjx.forward(
-        warp_infant.mjx_model, d0.replace(qpos=q, qvel=v, ctrl=u)))))
-    got = read(*(jnp.asarray(x)[None] for x in (data.qpos, data.qvel, data.ctrl)))
-    np.testing.assert_array_equal(np.asarray(got.contact[0]), force > 0)
-    np.testing.assert_allclose(np.asarray(got.force[0]), force, rtol=1e-3, atol=1e-3)
+from mjx_infant import config as config_lib, develop, infant as infant_lib, job, shard
 
 
 def test_warp_job_programs_run_the_closed_loop():
