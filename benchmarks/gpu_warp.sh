@@ -22,7 +22,7 @@ sa() {  # sa LABEL POPULATION [--set KEY=VALUE ...]
     --out "$out/sa_backend.md" | tail -1
 }
 bench() {  # bench IMPL: bare physics and the closed loop, 200 steps, 4096 worlds
-  timeout "$t" mjx-infant bench --batch 4096 --closed-loop 4096 --steps 200 --repeats 2 --c-threads 0 \
+  timeout "$t" python3 -m mjx_infant.cli bench --batch 4096 --closed-loop 4096 --steps 200 --repeats 2 --c-threads 0 \
     --set sim.impl="$1" --append "$out/bench_backend.md" | tail -3
 }
 # Warp first (the new figure, if the call is cut short), then the JAX baseline on the same card.
