@@ -26,6 +26,16 @@ def batched(inf, fn, *xs):
     return jax.jit(jax.vmap(lambda *x: fn(d0.replace(**dict(zip(names, x))))))(*map(jnp.asarray, xs))
 
 
+def c_normal_forces(inf, c: mujoco.MjData) -> np.ndarray:
+    """MuJoCo C's normal force on each candidate (`mj_contactForce`) after `mj_forward` of `c`."""
+    mujoco.mj_forward(inf.model, c)
+    per_geom, wrench = {}, np.zeros(6)
+    for i, con in enumerate(c.contact[: c.ncon]):
+        mujoco.mj_contactForce(inf.model, c, i, wrench)
+        per_geom[int(con.geom[1])] = wrench[0]
+    return np.asarray([per_geom.get(int(g), 0.0) for g in inf.idx.candidates])
+
+
 def test_mjx_matches_mujoco_c(backend):
     m = backend.model
     c = infant_lib.settle(backend, seconds=0.5)
@@ -67,13 +77,18 @@ def test_touch_under_jit_vmap(backend):
     np.testing.assert_array_equal(tips, limb)
     # The normal forces are MuJoCo C's own (mj_contactForce) for the same states.
     c = mujoco.MjData(m)
-    wrench = np.zeros(6)
     for k, q in enumerate(qs):
         c.qpos[:] = q
-        mujoco.mj_forward(m, c)
-        per_geom = {}
-        for i, con in enumerate(c.contact[: c.ncon]):
-            mujoco.mj_contactForce(m, c, i, wrench)
-            per_geom[int(con.geom[1])] = wrench[0]
-        expected = [per_geom.get(int(g), 0.0) for g in backend.idx.candidates]
-        np.testing.assert_allclose(np.asarray(read.force)[k], expected, rtol=2e-3, atol=1e-3)
+        np.testing.assert_allclose(np.asarray(read.force)[k], c_normal_forces(backend, c), rtol=2e-3, atol=1e-3)
+
+
+def test_touch_reads_mujoco_c_on_the_settled_crawl(backend):
+    """The settled crawl state (velocities and hold torques too): contacts and normal forces,
+    candidate by candidate."""
+    c = infant_lib.settle(backend)
+    force = c_normal_forces(backend, c)
+    assert (force > 0).sum() == 4  # hands and knees, as the posture intends
+    read = batched(backend, lambda d: touch.read(backend.touch, mjx.forward(backend.mjx_model, d)),
+                   c.qpos[None], c.qvel[None], c.ctrl[None])
+    np.testing.assert_array_equal(np.asarray(read.contact[0]), force > 0)
+    np.testing.assert_allclose(np.asarray(read.force[0]), force, rtol=1e-3, atol=1e-3)
