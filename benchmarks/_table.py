@@ -2,7 +2,7 @@
 short keeps what it printed), and appended to a file at the end."""
 from __future__ import annotations
 
-from mjx_infant import bench
+from mjx_infant.jobs import bench
 
 
 def machine_line(config: str, overrides: list[str]) -> str:

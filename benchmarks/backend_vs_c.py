@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 from mujoco import mjx
 
-from mjx_infant import bench, infant as infant_lib
+from mjx_infant import experiment
+from mjx_infant.jobs import bench
 
 from _table import Table
 
@@ -76,7 +77,7 @@ def main() -> None:
     args = ap.parse_args()
     pos, fields = {}, {}
     for impl in ("jax", "warp"):
-        inf = infant_lib.build(infant_lib.load(None, [f"sim.impl={impl}"]))
+        inf = experiment.build(experiment.load(None, [f"sim.impl={impl}"]))
         qpos, qvel, ctrl = bench.start_states(inf, args.batch)
         if not pos:
             pos["C"] = c_positions(inf, qpos, qvel, ctrl, args.steps)

@@ -2,7 +2,7 @@
 
     python benchmarks/sa_bench.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--population 256 1024 4096] [--out FILE]
 
-It times the job's own programs (`job.programs`): the chains sharded over every visible device
+It times the job's own programs (`optim.programs`): the chains sharded over every visible device
 and a run axis of one, as in `mjx-infant develop`. For each
 population: build the run of the config (its episode length and schedule), time
 `init` (one population evaluation) and the first chunk (compile included), then the steady
@@ -15,8 +15,8 @@ import time
 
 import jax
 
-import mjx_infant
-from mjx_infant import develop, job, shard
+from mjx_infant import experiment
+from mjx_infant.optim import programs, shard
 
 from _table import Table, machine_line
 
@@ -29,12 +29,12 @@ def _timed(f, *args):
 
 
 def measure(config: str, overrides: list[str], population: int, chunk: int, repeats: int) -> dict:
-    cfg = mjx_infant.load(config, [*overrides, f"anneal.population={population}"])
-    run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=chunk)
-    kn = jax.tree.map(lambda a: a[None], develop.knobs(cfg, run.space))  # a group of one run, as in the job
+    cfg = experiment.load(config, [*overrides, f"anneal.population={population}"])
+    run = experiment.make_run(cfg, chunk=chunk)
+    kn = jax.tree.map(lambda a: a[None], experiment.knobs(cfg, run.space))  # a group of one run, as in the job
     mesh = shard.mesh(population)  # the job's layout: the chains split over every device
     with jax.set_mesh(mesh):  # as in the job: chunk reuses the rollout that init traced
-        init, step, _, _ = job.programs(run, kn, population, mesh)
+        init, step, _, _ = programs.make(run, kn, population, mesh)
         state, t_init = _timed(init, kn)
         (state, _), t_first = _timed(step, state, kn)
         times = []

@@ -22,8 +22,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-import mjx_infant
-from mjx_infant import params as params_lib, rollout
+from mjx_infant import experiment
+from mjx_infant.control import rollout
 
 from _table import Table, machine_line
 
@@ -42,11 +42,10 @@ VARIANTS = {
 
 
 def terms(config: str, overrides: list[str], u: jax.Array, keys: jax.Array) -> dict[str, np.ndarray]:
-    cfg = mjx_infant.load(config, overrides)
-    infant = mjx_infant.build(cfg)
-    space = params_lib.space(cfg.params)
-    run, _ = rollout.make_rollout(infant, space, cfg.episode, worlds=len(u))
-    out = jax.jit(jax.vmap(run))(jax.vmap(space.from_unit)(u), keys).terms
+    cfg = experiment.load(config, overrides)
+    space = experiment.space(cfg)
+    run = rollout.make_rollout(experiment.build(cfg), space, cfg.episode, worlds=len(u))
+    out = jax.jit(jax.vmap(run, in_axes=(0, 0, None)))(jax.vmap(space.from_unit)(u), keys, experiment.controller(cfg)).terms
     return {k: np.asarray(getattr(out, k)) for k in (*TERMS, "fell")}
 
 
@@ -65,8 +64,8 @@ def main() -> None:
     variants = {k: v for k, v in VARIANTS.items() if args.only in k}
     if not variants:
         raise SystemExit(f"--only {args.only!r}: no variant's name contains it; the variants are {list(VARIANTS)}")
-    base = mjx_infant.load(args.config, args.overrides)
-    space = params_lib.space(base.params)
+    base = experiment.load(args.config, args.overrides)
+    space = experiment.space(base)
     if args.initial is None:
         u, where = jax.random.uniform(jax.random.key(args.seed), (args.sets, space.size)), "uniform over the bounds"
     else:

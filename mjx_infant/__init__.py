@@ -1,23 +1,23 @@
-"""mjx_infant: growing crawling in a simulated infant robot (Tsujita & Masuda) with MuJoCo MJX."""
-import ctypes.util as _ctypes_util
-import os as _os
+"""mjx_infant: growing crawling in a simulated infant robot (Tsujita & Masuda) with MuJoCo MJX.
 
-# Headless rendering by default (EGL works on CPU-only machines through Mesa); mujoco reads this
-# when it is first imported, so it must be set here. An explicit MUJOCO_GL wins. Where there is no
-# libEGL (the GPU machine's image), mujoco's import itself fails under "egl", so rendering is off.
-if "MUJOCO_GL" not in _os.environ:
-    _os.environ["MUJOCO_GL"] = "egl" if _ctypes_util.find_library("EGL") else "disable"
+The layers, in the direction data flows: `model` (the body on its floor), `control` (pattern
+generator, IK, tones, reflex and one closed-loop episode), `optim` (objective, stage schedule,
+annealer and the jitted developmental programs), `jobs` (run folders, checkpoints, the develop
+loop, sweeps) and `analysis` (gait metrics, the paper's figures, reports, video). `experiment`
+holds the root config that ties them together.
 
-import jax as _jax  # noqa: E402
+Importing the package changes nothing process-wide and imports neither jax nor mujoco: the names
+below load on first use, so the `mjx-infant` command can choose the renderer (MUJOCO_GL) first.
+"""
+import importlib
 
-# Full-precision matmuls: TF32 on GPUs changes dynamics enough to break CPU/GPU comparisons.
-_jax.config.update("jax_default_matmul_precision", "highest")
+_EXPORTS = {"Config": "experiment", "build": "experiment", "load": "experiment", "make_run": "experiment",
+            "make_rollout": "control.rollout", "ConfigError": "errors", "UsageError": "errors"}
 
-from mjx_infant import _quiet  # noqa: E402,F401  (before anything imports mujoco.mjx)
-from mjx_infant.config import ConfigError  # noqa: E402
-from mjx_infant.infant import Config, Infant, build, load  # noqa: E402
-from mjx_infant.develop import make_run  # noqa: E402
-from mjx_infant.rollout import make_rollout  # noqa: E402
-from mjx_infant import analysis, gait  # noqa: E402
+__all__ = sorted(_EXPORTS)
 
-__all__ = ["Config", "ConfigError", "Infant", "build", "load", "make_rollout", "make_run", "analysis", "gait"]
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"mjx_infant.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module 'mjx_infant' has no attribute {name!r}")

@@ -1,13 +1,34 @@
-"""The `mjx-infant` command line."""
+"""The `mjx-infant` command line. It owns its process: it picks the headless renderer, keeps
+orbax's per-save log lines and MJX's optional-backend notice off the terminal, and prints a
+`ConfigError` or `UsageError` as one line with exit status 2."""
 from __future__ import annotations
 
 import argparse
+import contextlib
+import ctypes.util
+import io
+import logging
 import os
 import shlex
 import sys
 from pathlib import Path
 
-from mjx_infant.config import ConfigError
+from mjx_infant.errors import ConfigError, UsageError
+
+
+def default_gl() -> None:
+    """Headless EGL for this process unless MUJOCO_GL is set. mujoco reads it once, at its first
+    import, so this runs before anything imports mujoco. Where there is no libEGL (the GPU image),
+    mujoco's import itself fails under "egl", so rendering is turned off instead."""
+    if "MUJOCO_GL" not in os.environ:
+        os.environ["MUJOCO_GL"] = "egl" if ctypes.util.find_library("EGL") else "disable"
+
+
+def _own_process() -> None:
+    default_gl()
+    logging.getLogger("absl").setLevel(logging.WARNING)  # orbax logs every save at INFO
+    with contextlib.redirect_stdout(io.StringIO()):  # "Failed to import warp" without warp-lang: expected
+        import mujoco.mjx  # noqa: F401
 
 
 def _set_arg(p: argparse.ArgumentParser, help: str) -> None:
@@ -20,12 +41,13 @@ def _config_args(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_model(args) -> int:
-    from mjx_infant import body, infant
+    from mjx_infant import experiment
+    from mjx_infant.model import body
 
-    cfg = infant.load(args.config, args.overrides)
+    cfg = experiment.load(args.config, args.overrides)
     out = Path(args.out)
     if out.exists() and not args.force:
-        raise ConfigError(f"{out} exists; pass --force to overwrite it")
+        raise UsageError(f"{out} exists; pass --force to overwrite it")
     out.write_text(body.to_xml(cfg.body, cfg.floor, cfg.sim))
     model = body.build_model(cfg.body, cfg.floor, cfg.sim)
     print(f"wrote {out}: {model.nu} actuated joints, {model.body_mass.sum():.2f} kg, "
@@ -34,16 +56,18 @@ def cmd_model(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from mjx_infant import bench, infant
+    from mjx_infant import experiment
+    from mjx_infant.jobs import bench
 
-    inf = infant.build(infant.load(args.config, args.overrides))
+    cfg = experiment.load(args.config, args.overrides)
+    inf = experiment.build(cfg)
     print(f"machine: {bench.machine()}", flush=True)
     rows = []
     for b in args.batch:
         rows.append(bench.bench_mjx(inf, b, args.steps, args.repeats))
         print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
     for b in args.closed_loop or []:
-        rows.append(bench.bench_rollout(inf, b, args.steps, args.repeats))
+        rows.append(bench.bench_rollout(inf, cfg, b, args.steps, args.repeats))
         print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
     if args.c_threads != 0:
         threads = args.c_threads if args.c_threads > 0 else os.cpu_count()
@@ -60,36 +84,33 @@ def cmd_bench(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    import json
-
     import jax
     import numpy as np
-    import yaml
 
-    from mjx_infant import body, config as config_lib, infant, params as params_lib, rollout
+    from mjx_infant import experiment
+    from mjx_infant.control import rollout
+    from mjx_infant.jobs import runfolder
+    from mjx_infant.model.body import JOINT_NAMES, LIMBS
 
     overrides = list(args.overrides) + ([f"episode.seconds={args.seconds}"] if args.seconds is not None else [])
-    cfg = infant.load(args.config, overrides)
-    space = params_lib.space(cfg.params)
+    cfg = experiment.load(args.config, overrides)
+    space = experiment.space(cfg)
     p = space.load(args.params) if args.params else space.from_unit(jax.numpy.full(space.size, 0.5))
-    out = Path(args.out)
-    if out.exists() and any(out.iterdir()) and not args.force:
-        raise ConfigError(f"{out} exists and is not empty; pass --force to overwrite its files")
-    inf = infant.build(cfg)
-    run, _ = rollout.make_rollout(inf, space, cfg.episode, traces=True)
+    out = runfolder.SimFolder(args.out)
+    if out.path.exists() and any(out.path.iterdir()) and not args.force:
+        raise UsageError(f"{out.path} exists and is not empty; pass --force to overwrite its files")
+    inf = experiment.build(cfg)
+    run = rollout.make_rollout(inf, space, cfg.episode, traces=True)
     print(f"simulating {cfg.episode.seconds:g} s (compiling first, tens of seconds on CPU) ...", flush=True)
-    result = jax.jit(run)(p, jax.random.key(args.seed))
+    result = jax.jit(run)(p, jax.random.key(args.seed), experiment.controller(cfg))
     terms = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in result.terms._asdict().items()}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "terms.json").write_text(json.dumps(terms, indent=2) + "\n")
-    (out / "params.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
-    (out / "config.yaml").write_text(yaml.safe_dump(config_lib.to_dict(cfg), sort_keys=False))
-    np.savez_compressed(out / "traces.npz", **{k: np.asarray(v) for k, v in result.traces._asdict().items()},
-                        joint_names=np.asarray(body.JOINT_NAMES), limb_names=np.asarray(body.LIMBS))
+    traces = {k: np.asarray(v) for k, v in result.traces._asdict().items()}
+    written = out.write(cfg, terms, space.to_json(p), dict(traces, joint_names=np.asarray(JOINT_NAMES),
+                                                           limb_names=np.asarray(LIMBS)))
     status = "fell at %.2f s" % terms["fall_time"] if terms["fell"] else "did not fall"
     if terms["nonfinite"]:
         status += ", state became non-finite at %.2f s" % terms["nonfinite_time"]
-    print(f"forward {terms['forward']:.3f} m, {status}; wrote terms.json, params.json, config.yaml, traces.npz to {out}")
+    print(f"forward {terms['forward']:.3f} m, {status}; wrote {', '.join(written)} to {out.path}")
     return 0
 
 
@@ -105,53 +126,56 @@ def _distributed_args(p: argparse.ArgumentParser) -> None:
 
 def _join(args) -> None:
     if args.distributed:
-        from mjx_infant import shard
+        from mjx_infant.optim import shard
 
         shard.initialize(args.coordinator, args.num_processes, args.process_id)
 
 
 def cmd_develop(args) -> int:
-    from mjx_infant import job
+    from mjx_infant.jobs import develop
 
     _join(args)
-    return job.start(args.config, args.overrides, args.run_dir, args.overwrite, args.max_iterations)
+    return develop.start(args.config, args.overrides, args.run_dir, args.overwrite, args.max_iterations)
 
 
 def cmd_resume(args) -> int:
-    from mjx_infant import job, sweep
+    from mjx_infant.analysis import sweep_summary
+    from mjx_infant.jobs import develop, runfolder, sweep
 
     _join(args)
-    if sweep.is_sweep(args.run_dir):
-        return sweep.resume(args.run_dir, args.max_iterations)
-    return job.resume(args.run_dir, args.max_iterations)
+    if runfolder.is_sweep(args.run_dir):
+        return sweep.resume(args.run_dir, args.max_iterations, after_group=sweep_summary.write)
+    return develop.resume(args.run_dir, args.max_iterations)
 
 
 def cmd_sweep(args) -> int:
-    from mjx_infant import sweep
+    from mjx_infant.analysis import sweep_summary
+    from mjx_infant.jobs import sweep
 
     _join(args)
-    return sweep.start(args.sweep, args.sweep_dir, args.overwrite, args.overrides, args.max_iterations, args.plan)
+    return sweep.start(args.sweep, args.sweep_dir, args.overwrite, args.overrides, args.max_iterations, args.plan,
+                       after_group=sweep_summary.write)
 
 
 def cmd_analyze(args) -> int:
-    from mjx_infant import analysis
+    from mjx_infant.analysis import report
 
-    report = analysis.analyze(args.run_dir, seconds=args.seconds)
-    print(f"wrote {report} and {report.parent / 'figures'}/*.png")
+    path = report.analyze(args.run_dir, seconds=args.seconds)
+    print(f"wrote {path} and {path.parent / 'figures'}/*.png")
     return 0
 
 
 def cmd_render(args) -> int:
-    from mjx_infant import analysis, render
+    from mjx_infant.analysis import render, results
 
     render.require_gl()
     out = Path(args.out)
     if out.suffix not in (".mp4", ".gif"):
-        raise ConfigError(f"--out {out}: the video must end in .mp4 or .gif")
+        raise UsageError(f"--out {out}: the video must end in .mp4 or .gif")
     if out.exists() and not args.force:
-        raise ConfigError(f"{out} exists; pass --force to overwrite it")
-    run = analysis.load(args.run_dir)
-    inf, sims = analysis.resimulate(run, which=(args.params,), seconds=args.seconds)
+        raise UsageError(f"{out} exists; pass --force to overwrite it")
+    run = results.load(args.run_dir)
+    inf, sims = results.resimulate(run, which=(args.params,), seconds=args.seconds)
     tr = sims[args.params][1]
     images = render.frames(inf.model, tr["qpos"], tr["time"], render.at_fps(tr["time"], args.fps),
                            args.height, args.width)
@@ -239,9 +263,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:
         parser.error("--batch and --steps must be positive")
+    _own_process()
     try:
         return args.func(args)
-    except ConfigError as e:
+    except (ConfigError, UsageError) as e:
         print(f"mjx-infant: error: {e}", file=sys.stderr)
         return 2
 

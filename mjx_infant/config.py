@@ -15,9 +15,7 @@ from typing import Any
 
 import yaml
 
-
-class ConfigError(ValueError):
-    """A configuration value is unknown, of the wrong type or out of range."""
+from mjx_infant.errors import ConfigError
 
 
 def param(default, *, lo=None, hi=None, lo_open=False, choices=None, doc=""):

@@ -54,7 +54,7 @@ for key in metrics["best"]:
 # ## Figures (the paper's Figs. 5-13)
 
 # %%
-figures = RUN_DIR / "figures"
+figures = run.folder.figures
 figures.mkdir(exist_ok=True)
 analysis.fig_gains(run, "kp", figures / "gains_kp.png")
 analysis.fig_phases(run, figures / "phases.png")

@@ -1,6 +1,10 @@
 import pytest
 
-import mjx_infant
+from mjx_infant import cli
+
+cli.default_gl()  # as the command does, before anything imports mujoco: the tests render too
+
+import mjx_infant  # noqa: E402
 
 
 @pytest.fixture(scope="session")

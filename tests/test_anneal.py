@@ -4,7 +4,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_infant.anneal import Annealer, SAParams, SAState, reflect
+from mjx_infant.optim.anneal import Annealer, SAParams, SAState, reflect
 
 # the strategy object is static (hashable), so the unbound methods jit with it as a static argument
 init = jax.jit(Annealer.init, static_argnums=0)

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjx_infant import body
+from mjx_infant.model import body
 
 TABLE_1 = {  # segment: (length m, mass kg), Tsujita & Masuda Table 1
     "head": (0.16, 1.0), "torso": (0.35, 6.2), "upper_arm": (0.12, 0.19), "lower_arm": (0.14, 0.20),

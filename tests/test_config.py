@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 
 import mjx_infant
-from mjx_infant import ConfigError, infant
+from mjx_infant import ConfigError, experiment
 
 
 @pytest.mark.parametrize("override, message", [
@@ -19,25 +19,25 @@ from mjx_infant import ConfigError, infant
 ])
 def test_bad_parameters_name_the_key(override, message):
     with pytest.raises(ConfigError, match=message):
-        infant.load(None, [override])
+        experiment.load(None, [override])
 
 
 def test_errors_name_the_file(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("body:\n  foot_mass: -1\n")
     with pytest.raises(ConfigError, match=r"'body.foot_mass' in .*bad.yaml"):
-        infant.load(path)
+        experiment.load(path)
     with pytest.raises(ConfigError, match="does not exist"):
-        infant.load(tmp_path / "missing.yaml")
+        experiment.load(tmp_path / "missing.yaml")
 
 
 def test_defaults_file_matches_defaults():
-    assert infant.load(Path(__file__).parents[1] / "configs" / "default.yaml") == mjx_infant.Config()
+    assert experiment.load(Path(__file__).parents[1] / "configs" / "default.yaml") == mjx_infant.Config()
 
 
 def test_override_changes_the_body():
-    cfg = infant.load(None, ["body.head_mass=2.0", "floor.stiffness=2e4"])
+    cfg = experiment.load(None, ["body.head_mass=2.0", "floor.stiffness=2e4"])
     assert cfg.body.head_mass == 2.0 and cfg.floor.stiffness == 2.0e4
     assert cfg.body.total_mass == pytest.approx(10.46)
-    limits = infant.load(None, ["body.torque_limits={neck: 1.0}"]).body.torque_limits
+    limits = experiment.load(None, ["body.torque_limits={neck: 1.0}"]).body.torque_limits
     assert limits["neck"] == 1.0 and limits["hip"] == mjx_infant.Config().body.torque_limits["hip"]  # a partial map merges

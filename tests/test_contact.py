@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 import mjx_infant
-from mjx_infant import body, floor, infant as infant_lib
+from mjx_infant import experiment
+from mjx_infant.model import body, floor
+from mjx_infant.model.infant import settle
 
 
 def _support_contacts(m, d):
@@ -14,9 +16,9 @@ def _support_contacts(m, d):
 
 @pytest.mark.parametrize("stiffness", [5.0e3, 1.0e4, 2.0e4])
 def test_dropped_body_settles_to_the_predicted_penetration(stiffness):
-    inf = mjx_infant.build(infant_lib.load(None, [f"floor.stiffness={stiffness}"]))
+    inf = mjx_infant.build(experiment.load(None, [f"floor.stiffness={stiffness}"]))
     inf = type(inf)(**{**inf.__dict__, "qpos0": inf.qpos0 + np.eye(inf.model.nq)[2] * 0.01})  # 1 cm drop
-    m, d = inf.model, infant_lib.settle(inf, seconds=2.0)
+    m, d = inf.model, settle(inf, seconds=2.0)
     mujoco.mj_forward(m, d)
     supports = _support_contacts(m, d)
     assert d.ncon == 4 and len(supports) == 4  # exactly the hands and knees carry the body
@@ -36,7 +38,7 @@ def test_dropped_body_settles_to_the_predicted_penetration(stiffness):
 
 
 def test_crawl_posture_holds_still(infant):
-    d = infant_lib.settle(infant, seconds=3.0)
+    d = settle(infant, seconds=3.0)
     assert np.abs(d.qvel).max() < 5e-3
     assert np.linalg.norm(d.qpos[:2] - infant.qpos0[:2]) < 0.01  # base drifted under 1 cm
     assert np.abs(d.qpos[infant.idx.qpos] - infant.qpos0[infant.idx.qpos]).max() < 0.1  # PD sag under 0.1 rad

@@ -4,7 +4,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_infant import cpg
+from mjx_infant.control import cpg
 
 TWO_PI = 2 * np.pi
 GAMMA = np.array([0.0, np.pi, 1.5 * np.pi, 0.5 * np.pi])  # a lateral-sequence crawl

@@ -114,8 +114,8 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
                           ("run:\n  chunk: 3\n", "multiple of run.chunk")]:
         bad.write_text(text)
         with pytest.raises(ConfigError, match=message):
-            from mjx_infant import job
-            job.start(bad, [], str(tmp_path / "x"), False)
+            from mjx_infant.jobs import develop
+            develop.start(bad, [], str(tmp_path / "x"), False)
     assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())
 
 

@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from mjx_infant import body, gait
+from mjx_infant.analysis import gait
+from mjx_infant.model import body
 
 DT = 0.01
 

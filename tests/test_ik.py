@@ -4,11 +4,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjx_infant import body as body_lib
-from mjx_infant import ik
+from mjx_infant.control import ik
+from mjx_infant.model import body
 
-BODY = body_lib.BodyConfig()
-RANGE = {j.name: j.range for j in body_lib.JOINTS}
+BODY = body.BodyConfig()
+RANGE = {j.name: j.range for j in body.JOINTS}
 SIDES = (("l", 1.0), ("r", -1.0))
 
 
@@ -66,9 +66,9 @@ def test_leg_round_trip(side):
 
 
 def test_fk_matches_mujoco():
-    model = body_lib.build_model(BODY)
+    model = body.build_model(BODY)
     data = mujoco.MjData(model)
-    adr = dict(zip(body_lib.JOINT_NAMES, body_lib.indices(model).qpos))
+    adr = dict(zip(body.JOINT_NAMES, body.indices(model).qpos))
     rng = np.random.default_rng(3)
 
     def pos(kind, name):
@@ -83,7 +83,7 @@ def test_fk_matches_mujoco():
         data.qpos[:] = model.qpos0
         quat = rng.normal(size=4)
         data.qpos[3:7] = quat / np.linalg.norm(quat)
-        for jt in body_lib.JOINTS:  # every joint random (yaws of shoulders and hips stay 0)
+        for jt in body.JOINTS:  # every joint random (yaws of shoulders and hips stay 0)
             if not jt.name.endswith(("shoulder_yaw", "hip_yaw")):
                 data.qpos[adr[jt.name]] = rng.uniform(*jt.range)
         mujoco.mj_kinematics(model, data)

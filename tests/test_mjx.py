@@ -7,7 +7,9 @@ import pytest
 from mujoco import mjx
 
 import mjx_infant
-from mjx_infant import infant as infant_lib, touch
+from mjx_infant import experiment
+from mjx_infant.model import touch
+from mjx_infant.model.infant import settle
 
 STEPS = 200
 
@@ -15,7 +17,7 @@ STEPS = 200
 @pytest.fixture(scope="module", params=["jax", "warp"])
 def backend(request, infant):
     """The default infant on each MJX backend (Warp's model adds the touch sensors it reads)."""
-    return infant if request.param == "jax" else mjx_infant.build(infant_lib.load(None, ["sim.impl=warp"]))
+    return infant if request.param == "jax" else mjx_infant.build(experiment.load(None, ["sim.impl=warp"]))
 
 
 def batched(inf, fn, *xs):
@@ -38,7 +40,7 @@ def c_normal_forces(inf, c: mujoco.MjData) -> np.ndarray:
 
 def test_mjx_matches_mujoco_c(backend):
     m = backend.model
-    c = infant_lib.settle(backend, seconds=0.5)
+    c = settle(backend, seconds=0.5)
     rng = np.random.default_rng(0)
     c.qvel[backend.idx.dof] += 0.2 * rng.standard_normal(m.nu)  # excite the joints
     c.ctrl[:] = c.ctrl + 0.3 * rng.standard_normal(m.nu)  # the same controls for both, held for 200 steps
@@ -85,7 +87,7 @@ def test_touch_under_jit_vmap(backend):
 def test_touch_reads_mujoco_c_on_the_settled_crawl(backend):
     """The settled crawl state (velocities and hold torques too): contacts and normal forces,
     candidate by candidate."""
-    c = infant_lib.settle(backend)
+    c = settle(backend)
     force = c_normal_forces(backend, c)
     assert (force > 0).sum() == 4  # hands and knees, as the posture intends
     read = batched(backend, lambda d: touch.read(backend.touch, mjx.forward(backend.mjx_model, d)),

@@ -5,7 +5,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from mjx_infant import ConfigError, body, control, params
+from mjx_infant import ConfigError
+from mjx_infant.control import params, tones
+from mjx_infant.model import body
 
 
 @pytest.mark.parametrize("share, groups", [(True, 14), (False, 25)])
@@ -70,4 +72,4 @@ def test_group_masks_select_their_joints():
 def test_pd_law_and_saturation():
     kp, kd, lim = jnp.array([10.0, 10.0, 10.0]), jnp.array([1.0, 1.0, 1.0]), jnp.array([2.0, 2.0, 2.0])
     target, q, qd = jnp.array([0.1, 1.0, -1.0]), jnp.zeros(3), jnp.array([0.5, 0.0, 0.0])
-    np.testing.assert_allclose(control.pd(kp, kd, target, q, qd, lim), [10 * 0.1 - 0.5, 2.0, -2.0])
+    np.testing.assert_allclose(tones.pd(kp, kd, target, q, qd, lim), [10 * 0.1 - 0.5, 2.0, -2.0])

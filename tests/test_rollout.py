@@ -6,17 +6,19 @@ import jax.numpy as jnp
 import numpy as np
 
 import mjx_infant
-from mjx_infant import cli, infant as infant_lib, params, rollout
+from mjx_infant import cli, experiment
+from mjx_infant.control import params, rollout
 
 ROOT = __import__("pathlib").Path(__file__).parents[1]
 
 
 def _build(seconds, *overrides):
-    cfg = infant_lib.load(None, [f"episode.seconds={seconds}", *overrides])
+    cfg = experiment.load(None, [f"episode.seconds={seconds}", *overrides])
     inf = mjx_infant.build(cfg)
     sp = params.space(cfg.params)
-    run, _ = rollout.make_rollout(inf, sp, cfg.episode)
-    return sp, run
+    episode = rollout.make_rollout(inf, sp, cfg.episode)
+    knobs = experiment.controller(cfg)
+    return sp, lambda p, key: episode(p, key, knobs)
 
 
 def _stack(*ps):

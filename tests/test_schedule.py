@@ -4,14 +4,16 @@ import numpy as np
 import pytest
 
 import mjx_infant
-from mjx_infant import develop, infant as infant_lib, objective, params, rollout, schedule
+from mjx_infant import experiment
+from mjx_infant.control import params, rollout
+from mjx_infant.optim import objective, schedule
 
 ROOT = __import__("pathlib").Path(__file__).parents[1]
 
 
 @pytest.fixture(scope="module")
 def quick():
-    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml")
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml")
     sp = params.space(cfg.params)
     return cfg, sp, schedule.make(cfg.schedule, sp)
 
@@ -41,7 +43,7 @@ def test_tones_stage_unfreezes_neck_trunk_hips_arms_legs_in_turn(quick):
 
 
 def test_reversed_order_is_a_config_change():
-    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[bipedal, efficient, primitive, tones]"])
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[bipedal, efficient, primitive, tones]"])
     s = schedule.make(cfg.schedule, params.space(cfg.params))
     assert s.order == ("bipedal", "efficient", "primitive", "tones")
     assert float(s.at(0).eye) == 1.0 and float(s.at(19).alpha_fraction) == pytest.approx(0.9)
@@ -64,9 +66,9 @@ def test_cost_from_stored_terms_follows_the_weights():
 def test_chains_carry_their_terms_across_a_weight_change():
     overrides = ["anneal.population=3", "episode.seconds=0.1", "schedule.ramp=1"] + [
         f"schedule.stages.{s}.iterations=1" for s in schedule.STAGES]
-    cfg = infant_lib.load(ROOT / "configs" / "quick.yaml", overrides)
-    run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=4)
-    kn = develop.knobs(cfg, run.space)
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml", overrides)
+    run = experiment.make_run(cfg, mjx_infant.build(cfg), chunk=4)
+    kn = experiment.knobs(cfg, run.space)
     state, m = jax.jit(run.chunk)(jax.jit(run.init)(kn), kn)
     assert len(set(np.round(np.asarray(m["alpha"]), 5))) > 1  # the weights changed within the chunk
     last = run.schedule.at(3)

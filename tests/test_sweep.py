@@ -8,7 +8,10 @@ import jax
 import pytest
 
 import mjx_infant
-from mjx_infant import ConfigError, analysis, develop, job, sweep
+from mjx_infant import UsageError, ConfigError, experiment
+from mjx_infant.analysis import results, sweep_summary
+from mjx_infant.jobs import develop, sweep
+from mjx_infant.jobs.runfolder import RunFolder
 
 ROOT = Path(__file__).parents[1]
 TINY = {"anneal.population": 2, "episode.seconds": 0.2, "run.chunk": 2, "run.checkpoint_every": 2,
@@ -84,22 +87,22 @@ def test_numeric_keys_do_not_change_the_program():
         "objective.fall_penalty=1.0", "objective.power_ref=20.0", f"schedule.order={json.dumps(REVERSED)}",
         "schedule.ramp=0", "schedule.stages.tones.alpha=0.7", "gait.period=0.8", "gait.arm_stride=0.05",
         "gait.coupling=5.0", "reflex.extensor=3.0", "reflex.enabled=false", "tones.stiffness_scale=2.0"])
-    assert develop.static_signature(a) == develop.static_signature(b)
+    assert experiment.static_signature(a) == experiment.static_signature(b)
     inf = mjx_infant.build(a)
-    runs = [develop.make_run(inf, c, chunk_size=1) for c in (a, b)]
-    kn = develop.knobs(b, runs[0].space)
+    runs = [experiment.make_run(c, inf, chunk=1) for c in (a, b)]
+    kn = experiment.knobs(b, runs[0].space)
     state = jax.eval_shape(runs[0].init, kn)
     jaxprs = [jax.make_jaxpr(r.chunk)(state, kn) for r in runs]
     assert str(jaxprs[0].jaxpr) == str(jaxprs[1].jaxpr)
     assert len(jaxprs[0].consts) == len(jaxprs[1].consts)
     for x, y in zip(jaxprs[0].consts, jaxprs[1].consts):
         assert (jax.numpy.asarray(x) == jax.numpy.asarray(y)).all()
-    assert develop.static_signature(mjx_infant.load(ROOT / "configs/quick.yaml", tiny + ["episode.seconds=0.4"])) \
-        != develop.static_signature(a)
+    assert experiment.static_signature(mjx_infant.load(ROOT / "configs/quick.yaml", tiny + ["episode.seconds=0.4"])) \
+        != experiment.static_signature(a)
 
 
 def _metrics(run_dir):
-    return analysis.read_metrics(run_dir / "metrics.jsonl")
+    return RunFolder(run_dir).metrics()
 
 
 @pytest.fixture(scope="module")
@@ -109,8 +112,9 @@ def swept(tmp_path_factory):
     spec = _spec(axes={"anneal.seed": [0, 1], "order": {"paper": {}, "reversed": {"schedule.order": REVERSED}}})
     spec["set"]["run.compile_cache"] = str(tmp / "cache")
     path = _write(tmp, spec)
-    assert sweep.start(path, str(tmp / "straight"), overwrite=False) == 0
-    assert sweep.start(path, str(tmp / "stopped"), overwrite=False, max_iterations=2) == 0
+    summary = dict(after_group=sweep_summary.write)
+    assert sweep.start(path, str(tmp / "straight"), overwrite=False, **summary) == 0
+    assert sweep.start(path, str(tmp / "stopped"), overwrite=False, max_iterations=2, **summary) == 0
     return path, tmp / "straight", tmp / "stopped"
 
 
@@ -118,9 +122,9 @@ def test_a_stopped_sweep_is_resumable_and_says_how_far_it_got(swept):
     path, straight, stopped = swept
     rows = list(csv.DictReader(open(stopped / "summary.csv")))
     assert [r["iterations_done"] for r in rows] == ["2"] * 4 and {r["finished"] for r in rows} == {"False"}
-    with pytest.raises(ConfigError, match="already exists"):
+    with pytest.raises(UsageError, match="already exists"):
         sweep.start(path, str(stopped), overwrite=False)
-    assert sweep.resume(stopped) == 0
+    assert sweep.resume(stopped, after_group=sweep_summary.write) == 0
     for name in ("seed-0_order-paper", "seed-1_order-reversed"):
         a, b = straight / "points" / name, stopped / "points" / name
         assert [m["iteration"] for m in _metrics(b)] == list(range(4))
@@ -147,10 +151,10 @@ def test_the_summary_and_figure_cover_every_point(swept):
 def test_a_point_is_a_normal_run_folder_and_matches_its_config_run_alone(swept, tmp_path):
     _, straight, _ = swept
     point = straight / "points" / "seed-1_order-reversed"
-    assert analysis.load(point).space.size > 0  # analyze reads it
+    assert results.load(point).space.size > 0  # analyze reads it
     solo = tmp_path / "solo"
-    job.prepare(solo, job.load_run(point))
-    assert job.run_group([solo], fresh=True) == 0
+    RunFolder(solo).prepare(RunFolder(point).load_config())
+    assert develop.run_group([solo], fresh=True) == 0
     # Same decisions; numbers equal to float32 rounding (XLA fuses a 4-run batch differently from
     # a single run, so sums may round differently).
     for x, y in zip(_metrics(point), _metrics(solo)):

@@ -9,19 +9,20 @@ import numpy as np
 import pytest
 
 import mjx_infant
-from mjx_infant import config as config_lib, develop, infant as infant_lib, job, shard
+from mjx_infant import ConfigError, config, experiment
+from mjx_infant.optim import programs, shard
 
 
 def test_warp_job_programs_run_the_closed_loop():
-    """Two runs of four chains through `job.programs` (the develop loop's jitted init and chunk):
+    """Two runs of four chains through `optim.programs` (the develop loop's jitted init and chunk):
     every chain's terms are finite, none overflows a Warp buffer, and the annealer moves."""
-    cfg = infant_lib.load(None, ["sim.impl=warp", "episode.seconds=0.2", "anneal.population=4"])
-    run = develop.make_run(mjx_infant.build(cfg), cfg, chunk_size=2, runs=2)
-    kn = jax.tree.map(lambda *a: jnp.stack(a), *[develop.knobs(config_lib.replace(
-        cfg, anneal=config_lib.replace(cfg.anneal, seed=s)), run.space) for s in (0, 1)])
+    cfg = experiment.load(None, ["sim.impl=warp", "episode.seconds=0.2", "anneal.population=4"])
+    run = experiment.make_run(cfg, mjx_infant.build(cfg), chunk=2, runs=2)
+    kn = jax.tree.map(lambda *a: jnp.stack(a), *[experiment.knobs(config.replace(
+        cfg, anneal=config.replace(cfg.anneal, seed=s)), run.space) for s in (0, 1)])
     mesh = shard.mesh(4)
     with jax.set_mesh(mesh):
-        init, chunk, _, _ = job.programs(run, kn, 4, mesh)
+        init, chunk, _, _ = programs.make(run, kn, 4, mesh)
         state, metrics = chunk(init(kn), kn)
     for name in ("forward", "power", "tracking"):
         assert np.all(np.isfinite(np.asarray(metrics[f"{name}_mean"])))
@@ -32,5 +33,5 @@ def test_warp_job_programs_run_the_closed_loop():
 
 def test_missing_warp_is_a_config_error(monkeypatch):
     monkeypatch.setattr(mujoco.mjx.warp, "WARP_INSTALLED", False)
-    with pytest.raises(config_lib.ConfigError, match=r"sim\.impl='warp'.*warp-lang is not installed.*\.\[warp\]"):
-        mjx_infant.build(infant_lib.load(None, ["sim.impl=warp"]))
+    with pytest.raises(ConfigError, match=r"sim\.impl='warp'.*warp-lang is not installed.*\.\[warp\]"):
+        mjx_infant.build(experiment.load(None, ["sim.impl=warp"]))

@@ -1,0 +1,157 @@
+"""The paper's figures (section 5, Figs. 5-13) from a run's metrics and its re-simulations, drawn
+headless (matplotlib's Agg backend, imported only when a figure is drawn)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mjx_infant.analysis import gait
+from mjx_infant.analysis.results import RunResults
+from mjx_infant.model.body import LIMBS
+
+LABEL = {"best": "trained (best)", "initial": "untrained (initial params)"}
+
+def pyplot():
+    """matplotlib's pyplot on the headless Agg backend (imported only when a figure is drawn)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    pyplot().close(fig)
+
+
+def _stage_lines(ax, metrics):
+    stages = [m["stage_name"] for m in metrics]
+    for i in range(1, len(stages)):
+        if stages[i] != stages[i - 1]:
+            ax.axvline(metrics[i]["iteration"], color="0.6", ls="--", lw=0.8)
+    ymax = ax.get_ylim()[1]
+    start = 0
+    for i in range(1, len(stages) + 1):
+        if i == len(stages) or stages[i] != stages[i - 1]:
+            ax.text((metrics[start]["iteration"] + metrics[i - 1]["iteration"]) / 2, ymax, stages[start],
+                    ha="center", va="bottom", fontsize=8, color="0.3")
+            start = i
+
+
+def fig_gains(run: RunResults, which: str, path: Path):
+    plt = pyplot()
+    it = [m["iteration"] for m in run.metrics]
+    names = run.space.groups
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for n in names:
+        ax.plot(it, [m["best_params"][which][n] for m in run.metrics], label=n, lw=1.2)
+    ax.plot(it, [m["best_params"][which + "b"] for m in run.metrics], label="torso (" + which.upper() + "B)",
+            lw=2, color="k")
+    ax.set_yscale("log")
+    ax.set_xlabel("SA iteration")
+    ax.set_ylabel(f"{which.upper()} of the best chain" + (" [N m/rad]" if which == "kp" else " [N m s/rad]"))
+    ax.set_title(f"Tuned feedback gains {which.upper()} (paper Fig. {5 if which == 'kp' else 6})")
+    _stage_lines(ax, run.metrics)
+    ax.legend(fontsize=6, ncol=3, loc="lower right")
+    save_figure(fig, path)
+
+
+def fig_phases(run: RunResults, path: Path):
+    plt = pyplot()
+    it = [m["iteration"] for m in run.metrics]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for limb in LIMBS[1:]:
+        lag = [(m["best_params"]["gamma"][limb] - m["best_params"]["gamma"]["left_arm"]) % (2 * np.pi)
+               for m in run.metrics]
+        ax.plot(it, lag, label=f"{limb} - left_arm")
+    ax.plot(it, [(m["best_params"]["gamma_b"] - m["best_params"]["gamma"]["left_arm"]) % (2 * np.pi)
+                 for m in run.metrics], label="torso - left_arm", color="k", ls=":")
+    ax.set_yticks([0, np.pi / 2, np.pi, 3 * np.pi / 2, 2 * np.pi], ["0", "π/2", "π", "3π/2", "2π"])
+    ax.set_xlabel("SA iteration")
+    ax.set_ylabel("phase difference [rad]")
+    ax.set_title("Phase differences of the oscillators, best chain (paper Fig. 7)")
+    _stage_lines(ax, run.metrics)
+    ax.legend(fontsize=7)
+    save_figure(fig, path)
+
+
+def fig_objective(run: RunResults, path: Path):
+    plt = pyplot()
+    it = [m["iteration"] for m in run.metrics]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
+    panels = [("U", ["best_U", "U_mean", "U_min"]), ("forward [m]", ["forward_mean", "best_forward"]),
+              ("power [J]", ["power_mean", "best_power"]), ("tracking [rad² s]", ["tracking_mean", "best_tracking"])]
+    for ax, (label, keys) in zip(axes.flat, panels):
+        for k in keys:
+            ax.plot(it, [m[k] for m in run.metrics], label=k)
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7)
+        _stage_lines(ax, run.metrics)
+    for ax in axes[1]:
+        ax.set_xlabel("SA iteration")
+    fig.suptitle("Objective and its terms over the iterations (U under each iteration's weights)")
+    save_figure(fig, path)
+
+
+def fig_roll(sims: dict, path: Path):
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, (name, fig_no) in zip(axes, (("best", 8), ("initial", 9))):
+        tr = sims[name][1]
+        half = len(tr["time"]) // 4  # drop the first quarter: the transient from the start posture
+        ax.plot(tr["roll"][half:], tr["roll_rate"][half:], lw=0.8)
+        pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"])
+        if len(pts):
+            ax.plot(pts[:, 0], pts[:, 1], "o", ms=3, color="C3", label="Poincaré section")
+            ax.legend(fontsize=7)
+        ax.set_xlabel("roll angle [rad]")
+        ax.set_ylabel("roll rate [rad/s]")
+        ax.set_title(f"{LABEL[name]} (cf. Fig. {fig_no})")
+    fig.suptitle("Torso roll in the phase plane (the axes' ranges differ, as in the paper)")
+    save_figure(fig, path)
+
+
+def fig_force(sims: dict, path: Path, limb: str = "left_leg"):
+    plt = pyplot()
+    k = LIMBS.index(limb)
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    for ax, (name, fig_no) in zip(axes, (("best", 12), ("initial", 13))):
+        tr = sims[name][1]
+        ax.plot(tr["time"], tr["limb_force"][:, k], lw=0.8)
+        ax.set_ylabel("vertical force [N]")
+        ax.set_title(f"{limb}, {LABEL[name]} "
+                     f"(cf. Fig. {fig_no})", fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    save_figure(fig, path)
+
+
+def fig_gait_diagram(sims: dict, path: Path):
+    plt = pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(9, 4), sharex=True)
+    for ax, name in zip(axes, ("best", "initial")):
+        tr = sims[name][1]
+        t, c = tr["time"], tr["tip_contact"]
+        dt = t[1] - t[0] if len(t) > 1 else 1.0
+        for row, limb in enumerate(LIMBS):
+            on = np.flatnonzero(np.diff(np.concatenate([[0], c[:, row].astype(int), [0]])) == 1)
+            off = np.flatnonzero(np.diff(np.concatenate([[0], c[:, row].astype(int), [0]])) == -1)
+            ax.broken_barh([(t[a], (b - a) * dt) for a, b in zip(on, off)], (row - 0.4, 0.8), color=f"C{row}")
+        ax.set_yticks(range(4), LIMBS, fontsize=8)
+        ax.set_title(LABEL[name], fontsize=9)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Hildebrand gait diagram: stance (tip on the floor) per limb")
+    save_figure(fig, path)
+
+
+def fig_strip(inf, sims: dict, path: Path, name: str):
+    from PIL import Image
+
+    from mjx_infant.analysis import render
+
+    tr = sims[name][1]
+    img = render.strip(inf.model, tr["qpos"], tr["time"], count=6)
+    Image.fromarray(img).save(path)

@@ -1,0 +1,30 @@
+"""Tones (PD feedback, eqs. 14-15) and the hand reflex.
+
+Reflex (the paper's "asymmetric reflex on antagonistic actuators" at hand contact; the form is
+ours): when a hand touches down, an activation r for that arm jumps to 1 and decays with time
+constant tau. The loaded arm's elbow gets an extensor torque -g_ext r (support), the other arm's
+elbow a flexor torque +g_flex r (it unloads and lifts for its swing). Elbow flexion is positive.
+"""
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from mjx_infant.control.knobs import ControlKnobs
+from mjx_infant.control.targets import Targets
+
+
+def pd(kp, kd, target, q, qd, limit):
+    """Eqs. 14-15: T = K_P (target - q) - K_D qd, saturated at +-limit."""
+    return jnp.clip(kp * (target - q) - kd * qd, -limit, limit)
+
+
+def reflex_update(activation: jax.Array, hand_touchdown: jax.Array, dt, g: ControlKnobs) -> jax.Array:
+    """(2,) arm activations: 1 at a hand's touch-down, then exponential decay."""
+    return jnp.where(hand_touchdown, 1.0, activation * jnp.exp(-dt / g.reflex_tau))
+
+
+def reflex_torque(t: Targets, activation: jax.Array, g: ControlKnobs) -> jax.Array:
+    """(28,) reflex torques: extensor on the loaded elbow, flexor on the other."""
+    elbow = -g.reflex_extensor * activation + g.reflex_flexor * activation[::-1]
+    return jnp.zeros(len(t.posture), activation.dtype).at[t.elbows].set(elbow)

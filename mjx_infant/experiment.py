@@ -1,0 +1,127 @@
+"""The experiment: the root `Config` of every section, loaded from YAML, and the few functions that
+turn it into what the layers below take: the built `Infant`, the controller's and the run's knobs,
+and the pure programs of a developmental run.
+
+Static and numeric keys. `make_run` bakes into the program only what fixes shapes and structure;
+the keys in `NUMERIC` reach it as array leaves (`knobs`). Configs that agree on every other key
+(`static_signature`) share one compiled program, which is how a sweep group runs as one `vmap`.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+
+from mjx_infant import config
+from mjx_infant.config import param
+from mjx_infant.control import knobs as control_knobs, params
+from mjx_infant.control.knobs import ControlKnobs, GaitConfig, ReflexConfig, ToneConfig
+from mjx_infant.control.params import ParamsConfig, Space
+from mjx_infant.control.rollout import EpisodeConfig
+from mjx_infant.errors import ConfigError
+from mjx_infant.model import infant
+from mjx_infant.model.body import BodyConfig, PostureConfig, SimConfig
+from mjx_infant.model.floor import FloorConfig
+from mjx_infant.optim import develop, objective, schedule
+from mjx_infant.optim.develop import AnnealConfig, Development, DevelopKnobs
+from mjx_infant.optim.objective import ObjectiveConfig
+from mjx_infant.optim.schedule import ScheduleConfig
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    chunk: int = param(5, lo=1, doc="SA iterations per jitted lax.scan chunk")
+    checkpoint_every: int = param(10, lo=1, doc="iterations between checkpoints (a multiple of chunk)")
+    keep_checkpoints: int = param(3, lo=1)
+    compile_cache: str = param("~/.cache/mjx_infant/jax", doc="jax persistent compilation cache ('': off)")
+
+
+@dataclass(frozen=True)
+class Config:
+    body: BodyConfig = BodyConfig()
+    posture: PostureConfig = PostureConfig()
+    floor: FloorConfig = FloorConfig()
+    sim: SimConfig = SimConfig()
+    params: ParamsConfig = ParamsConfig()
+    gait: GaitConfig = GaitConfig()
+    reflex: ReflexConfig = ReflexConfig()
+    tones: ToneConfig = ToneConfig()
+    episode: EpisodeConfig = EpisodeConfig()
+    objective: ObjectiveConfig = ObjectiveConfig()
+    schedule: ScheduleConfig = ScheduleConfig()
+    anneal: AnnealConfig = AnnealConfig()
+    run: RunConfig = RunConfig()
+
+
+def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:
+    """A Config from a YAML file (None: the defaults) and `key=value` overrides."""
+    return config.load(Config, path, overrides)
+
+
+def check(cfg: Config, source: str) -> None:
+    """What a develop run needs beyond each section's own bounds."""
+    total = sum(getattr(cfg.schedule.stages, s).iterations for s in cfg.schedule.order)
+    if cfg.run.checkpoint_every % cfg.run.chunk:
+        raise ConfigError(f"'run.checkpoint_every' in {source}: {cfg.run.checkpoint_every} must be a multiple of "
+                          f"run.chunk ({cfg.run.chunk})")
+    if total % cfg.run.chunk:
+        raise ConfigError(f"'schedule.stages.*.iterations' in {source}: the total over the stages ({total}) must be "
+                          f"a multiple of run.chunk ({cfg.run.chunk})")
+    if cfg.anneal.initial and not Path(cfg.anneal.initial).is_file():
+        raise ConfigError(f"'anneal.initial' in {source}: {cfg.anneal.initial} does not exist")
+
+
+def build(cfg: Config = Config()) -> infant.Infant:
+    return infant.build(cfg.body, cfg.posture, cfg.floor, cfg.sim)
+
+
+def controller(cfg: Config) -> ControlKnobs:
+    """The controller's numbers (gait, reflex and tones sections) as array leaves."""
+    return control_knobs.make(cfg.gait, cfg.reflex, cfg.tones)
+
+
+def space(cfg: Config) -> Space:
+    return params.space(cfg.params)
+
+
+# The config keys that reach the program only through `DevelopKnobs` (a key names itself and
+# everything under it). Configs that agree on every other key (`static_signature`) share one program.
+NUMERIC = ("anneal.seed", "anneal.t0", "anneal.cooling", "anneal.t_min", "anneal.sigma0", "anneal.sigma_min",
+           "anneal.sigma_max", "anneal.target_accept", "anneal.adapt_rate", "anneal.reheat", "anneal.initial",
+           "anneal.init_spread", "objective", "schedule", "gait", "reflex", "tones")
+
+
+def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
+    a = cfg.anneal
+    x0 = sp.to_unit(sp.load(a.initial)) if a.initial else jnp.full(sp.size, 0.5)
+    table = schedule.make(cfg.schedule, sp).table
+    return DevelopKnobs(key=jax.random.key(a.seed), sa=develop.sa_params(a), w=jnp.float32(cfg.objective.w),
+                        scales=objective.scales(cfg.objective), control=controller(cfg),
+                        schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
+                        init_spread=jnp.float32(a.init_spread))
+
+
+def static_signature(cfg: Config) -> str:
+    """The part of a config that fixes the program: everything outside `NUMERIC`, plus the
+    schedule's total length (the table's shape). Equal signatures can share one compiled run."""
+    data = config.to_dict(cfg)
+    for key in NUMERIC:
+        *path, last = key.split(".")
+        node = data
+        for part in path:
+            node = node[part]
+        node.pop(last)
+    data["schedule_total"] = sum(getattr(cfg.schedule.stages, s).iterations for s in cfg.schedule.order)
+    return json.dumps(data, sort_keys=True)
+
+
+def make_run(cfg: Config, body: infant.Infant | None = None, chunk: int | None = None, runs: int = 1) -> Development:
+    """`develop.make_run` on the config's static part (see `NUMERIC`); the numbers come in as
+    `knobs(cfg, dev.space)`. `body`: an Infant already built from `cfg`; `chunk`: iterations per
+    call (default `run.chunk`); `runs`: how many runs the caller stacks (a sweep group)."""
+    sp = space(cfg)
+    return develop.make_run(build(cfg) if body is None else body, sp, cfg.episode, cfg.anneal,
+                            schedule.make(cfg.schedule, sp), cfg.run.chunk if chunk is None else chunk, runs)

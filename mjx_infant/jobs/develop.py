@@ -1,0 +1,161 @@
+"""The `develop` / `resume` job: a run folder (or the points of a sweep group) driven through the
+stage schedule by the loop in `loop`, with the hooks of `hooks`.
+
+Resumption is exact: the job only ever stops at a chunk boundary after saving (SIGINT/SIGTERM
+finish the chunk in flight, save and exit), a hard kill loses at most the iterations since the last
+checkpoint, and on resume the metrics log is cut back to the checkpoint's iteration before the
+same chunks are replayed, so it neither repeats nor loses an iteration.
+"""
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from tqdm import tqdm
+
+from mjx_infant import config, experiment
+from mjx_infant.errors import ConfigError
+from mjx_infant.jobs import hooks, loop
+from mjx_infant.jobs.checkpoint import Checkpoints
+from mjx_infant.jobs.runfolder import RunFolder, check_new
+from mjx_infant.optim import programs, shard
+
+
+def enable_compile_cache(path: str) -> None:
+    if path:
+        jax.config.update("jax_compilation_cache_dir", str(Path(path).expanduser()))
+        jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+        jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+
+def resolve(cfg: experiment.Config, source: str) -> experiment.Config:
+    """Checks a loaded config and makes it independent of the working directory."""
+    experiment.check(cfg, source)
+    if cfg.anneal.initial:  # the run folder's config must not depend on where resume is run from
+        cfg = config.replace(cfg, anneal=config.replace(cfg.anneal, initial=str(Path(cfg.anneal.initial).resolve())))
+    return cfg
+
+
+def start(config_path, overrides: list[str], run_dir: str | None, overwrite: bool,
+          max_iterations: int | None = None) -> int:
+    cfg = resolve(experiment.load(config_path, overrides), str(config_path) if config_path else "defaults")
+    name = Path(config_path).stem if config_path else "default"
+    # Several processes need one name; without --run-dir the primary's clock picks it.
+    stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
+    folder = RunFolder(Path(run_dir) if run_dir else Path("runs") / f"{name}-{stamp}")
+    check_new(folder.path, overwrite, "run")
+    if shard.is_primary():
+        folder.prepare(cfg)
+    shard.barrier("prepared")
+    return run_group([folder.path], fresh=True, max_iterations=max_iterations)
+
+
+def resume(run_dir: str, max_iterations: int | None = None) -> int:
+    return run_group([Path(run_dir)], fresh=False, max_iterations=max_iterations)
+
+
+def _stack(trees: list):
+    """PyTrees of the same structure, stacked on a new leading (run) axis."""
+    return jax.tree.map(lambda *xs: jnp.stack(xs), *trees)
+
+
+def _restore(ckpts: list[Checkpoints], target):
+    """The newest step that every run of the group can read (a hard kill between two runs' saves
+    leaves them one step apart); steps after it are dropped, since the replay saves them again."""
+    common = set.intersection(*(set(c.steps()) for c in ckpts))
+    for step in sorted(common, reverse=True):
+        got = [c.restore(target, step=step) for c in ckpts]
+        if all(g is not None for g in got):
+            for c in ckpts:
+                c.discard_after(step)
+            return got
+    return None
+
+
+def _jsonable(v):
+    v = np.asarray(v)
+    return v.item() if v.ndim == 0 else v.tolist()
+
+
+def _rows(m: dict, space, orders: list, chunk: int) -> list[list[dict]]:
+    """Each run's metrics rows of one chunk, as JSON-ready values."""
+    def row(r, i):
+        out = {k: _jsonable(v[r, i]) for k, v in m.items() if k != "best_x"}
+        out["stage_name"] = orders[r][out["stage"]]
+        out["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][r, i])))
+        return out
+
+    return [[row(r, i) for i in range(chunk)] for r in range(len(orders))]
+
+
+def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop") -> int:
+    """Runs the runs in `run_dirs` (whose configs share an `experiment.static_signature`) as one
+    program, vmapped over a leading run axis, until the schedule ends, a signal arrives, or
+    `max_iterations` more are done (rounded up to whole chunks). It always stops at a chunk
+    boundary with a checkpoint in every run folder; each folder is a complete, resumable run."""
+    folders = [RunFolder(d) for d in run_dirs]
+    cfgs = [f.load_config() for f in folders]
+    signature = experiment.static_signature(cfgs[0])
+    for f, c in zip(folders[1:], cfgs[1:]):
+        if experiment.static_signature(c) != signature:
+            raise ConfigError(f"{f.path}: its config differs from {folders[0].path}'s in a key outside "
+                              "experiment.NUMERIC (a shape or structure), so the two cannot run as one program")
+    cfg = cfgs[0]
+    enable_compile_cache(cfg.run.compile_cache)
+    dev = experiment.make_run(cfg, runs=len(folders))
+    knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
+    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, keep=cfg.run.keep_checkpoints) for f in folders]
+    pop = cfg.anneal.population
+    mesh = shard.mesh(pop)
+    with jax.set_mesh(mesh):
+        progs = programs.make(dev, knobs, pop, mesh)
+        state, wall = _start(folders, ckpts, progs, knobs, fresh)
+        it, total = int(state.iteration[0]), dev.schedule.total
+        orders = [c.schedule.order for c in cfgs]
+        log = hooks.MetricsLog(folders)
+        bar = hooks.Progress(total, it, len(folders) * pop * dev.steps_per_rollout * cfg.run.chunk, orders, desc)
+        with hooks.StopSignal() as stop:
+            _, it, stopped = loop.drive(
+                progs.chunk, state, knobs, total=total, wall=wall,
+                stop_at=total if max_iterations is None else min(total, it + max_iterations),
+                to_rows=lambda m: _rows(m, dev.space, orders, cfg.run.chunk),
+                hooks=[log, hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
+                stop_requested=stop.requested)
+            code = 128 + (stop.signal or signal.SIGTERM) if stopped and it < total else 0
+    log.close()
+    bar.close()
+    for c in ckpts:
+        c.close()
+    if it < total:
+        where = folders[0].path if len(folders) == 1 else "the sweep folder"
+        tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
+    elif len(folders) == 1 and shard.is_primary():
+        print(f"done: {total} iterations in {folders[0].summary()['wall_seconds']:.1f} s; results in {folders[0].path}")
+    return code
+
+
+def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.Programs, knobs, fresh: bool):
+    """The group's state and wall time so far: restored from the newest common checkpoint, or
+    initialised (and saved as step 0) when there is none or `fresh`."""
+    restored = None if fresh else _restore(ckpts, progs.target)
+    if restored is not None:
+        state = jax.device_put(_stack([s for s, _ in restored]), progs.state_sharding)
+        if shard.is_primary():
+            for f in folders:
+                f.truncate_metrics(int(state.iteration[0]))
+        return state, float(restored[0][1]["wall_seconds"])
+    if not fresh:
+        tqdm.write(f"mjx-infant: no checkpoint in {folders[0].checkpoints}"
+                   f"{' (or another run of the group)' if len(folders) > 1 else ''}; starting from iteration 0")
+    t0 = time.perf_counter()
+    state = jax.block_until_ready(progs.init(knobs))
+    wall = time.perf_counter() - t0
+    hooks.save(ckpts, state, 0, wall)
+    if shard.is_primary():
+        for f in folders:
+            f.metrics_file.write_text("")
+    return state, wall

@@ -1,0 +1,152 @@
+"""The run folder and the sweep folder: every file name is spelled here and nowhere else.
+
+A run folder (`runs/README.md` describes each file): `config.yaml` (the resolved config),
+`checkpoints/` (orbax), `checkpoints-broken/` (unreadable steps set aside), `metrics.jsonl` (a
+row per iteration), `summary.json`, `best_params.json`, and what `mjx-infant analyze` adds:
+`figures/`, `report.md`, `gait_metrics.json`. A sweep folder holds `sweep.yaml`, `sweep.json`,
+`points/<name>/` (run folders), `summary.csv` and `comparison.png`.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from mjx_infant import config, experiment
+from mjx_infant.errors import ConfigError, UsageError
+from mjx_infant.optim import shard
+
+
+def read_jsonl(path: Path) -> list[dict]:
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line]
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+@dataclass(frozen=True)
+class RunFolder:
+    path: Path
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+
+    config_file = property(lambda self: self.path / "config.yaml")
+    metrics_file = property(lambda self: self.path / "metrics.jsonl")
+    summary_file = property(lambda self: self.path / "summary.json")
+    best_params_file = property(lambda self: self.path / "best_params.json")
+    checkpoints = property(lambda self: self.path / "checkpoints")
+    broken_checkpoints = property(lambda self: self.path / "checkpoints-broken")
+    figures = property(lambda self: self.path / "figures")
+    report_file = property(lambda self: self.path / "report.md")
+    gait_metrics_file = property(lambda self: self.path / "gait_metrics.json")
+
+    def prepare(self, cfg: experiment.Config) -> None:
+        """Creates (or clears) the folder and writes the resolved `config.yaml` (after `check_new`)."""
+        if self.path.exists():
+            for f in (self.metrics_file, self.summary_file, self.best_params_file, self.config_file):
+                f.unlink(missing_ok=True)
+            shutil.rmtree(self.checkpoints, ignore_errors=True)
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.config_file.write_text(yaml.safe_dump(config.to_dict(cfg), sort_keys=False))
+
+    def load_config(self) -> experiment.Config:
+        if not self.config_file.is_file():
+            raise ConfigError(f"{self.path} is not a run folder (no {self.config_file.name})")
+        cfg = experiment.load(self.config_file)
+        experiment.check(cfg, str(self.config_file))
+        return cfg
+
+    def metrics(self) -> list[dict]:
+        return read_jsonl(self.metrics_file) if self.metrics_file.is_file() else []
+
+    def summary(self) -> dict:
+        return json.loads(self.summary_file.read_text()) if self.summary_file.is_file() else {}
+
+    def finished(self) -> bool:
+        return self.summary().get("finished", False)
+
+    def truncate_metrics(self, iteration: int) -> None:
+        """Keeps the metrics of iterations before `iteration` (what the checkpoint has done)."""
+        if self.metrics_file.exists():
+            keep = [line for line in self.metrics_file.read_text().splitlines()
+                    if line and json.loads(line)["iteration"] < iteration]
+            self.metrics_file.write_text("".join(line + "\n" for line in keep))
+
+    def write_results(self, summary: dict, best_params: dict) -> None:
+        self.best_params_file.write_text(json.dumps(best_params, indent=2) + "\n")
+        _write_atomic(self.summary_file, json.dumps(summary, indent=2) + "\n")
+
+
+@dataclass(frozen=True)
+class SweepFolder:
+    path: Path
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+
+    spec_file = property(lambda self: self.path / "sweep.yaml")
+    index_file = property(lambda self: self.path / "sweep.json")
+    points = property(lambda self: self.path / "points")
+    summary_file = property(lambda self: self.path / "summary.csv")
+    comparison_figure = property(lambda self: self.path / "comparison.png")
+
+    def point(self, name: str) -> RunFolder:
+        return RunFolder(self.points / name)
+
+    def index(self) -> dict:
+        return json.loads(self.index_file.read_text())
+
+    def run_folder(self, entry: dict) -> RunFolder:
+        """The run folder of one point of the index."""
+        return RunFolder(self.path / entry["run_dir"])
+
+    def relative(self, name: str) -> str:
+        return str(self.point(name).path.relative_to(self.path))
+
+
+@dataclass(frozen=True)
+class SimFolder:
+    """What `mjx-infant simulate` writes: one rollout's terms, parameters, config and traces."""
+
+    path: Path
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+
+    terms_file = property(lambda self: self.path / "terms.json")
+    params_file = property(lambda self: self.path / "params.json")
+    config_file = property(lambda self: self.path / "config.yaml")
+    traces_file = property(lambda self: self.path / "traces.npz")
+
+    def write(self, cfg: experiment.Config, terms: dict, params: dict, traces: dict) -> list[str]:
+        """Writes the four files; returns their names."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.terms_file.write_text(json.dumps(terms, indent=2) + "\n")
+        self.params_file.write_text(json.dumps(params, indent=2) + "\n")
+        self.config_file.write_text(yaml.safe_dump(config.to_dict(cfg), sort_keys=False))
+        np.savez_compressed(self.traces_file, **traces)
+        return [f.name for f in (self.terms_file, self.params_file, self.config_file, self.traces_file)]
+
+
+def is_sweep(path) -> bool:
+    return SweepFolder(path).index_file.is_file()
+
+
+def check_new(folder: Path, overwrite: bool, what: str) -> None:
+    """An existing folder is never started again without `overwrite` (checked on every process
+    before any writes one)."""
+    folder = Path(folder)
+    exists = folder.exists() and any(folder.iterdir())
+    shard.barrier(f"checked {folder}")
+    if exists and not overwrite:
+        raise UsageError(f"{what} folder {folder} already exists; use `mjx-infant resume {folder}` to continue "
+                         "it, or pass --overwrite to start it again from scratch")

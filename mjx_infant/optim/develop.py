@@ -1,0 +1,159 @@
+"""Developmental annealing as pure functions: `make_run(...)` gives `init(knobs)` and
+`chunk(state, knobs)`, a `lax.scan` over SA iterations that evaluates the whole population with one
+`vmap(rollout)` per iteration, under the stage schedule.
+
+What is static and what is data. `make_run` bakes in only what fixes shapes and structure: the
+body, the episode, the population size and mode, the parameter space and the schedule's length.
+Every other number reaches the program as `DevelopKnobs`, a PyTree of arrays (`experiment.knobs`
+builds a config's own): the seed, the annealer's settings, the objective's scales and weight, the
+controller's numbers, the whole stage schedule as a per-iteration table, and the start point. So
+one compiled program serves every config that differs only in those numbers, and a sweep runs many
+of them at once by `vmap` over stacked knobs (`experiment.static_signature` says which configs can
+share a program).
+
+Each chain keeps the objective *terms* of its current and best points, not only their costs (as
+the annealer's `aux`, which travels with the points through acceptance and replica exchange): at
+every iteration both costs are recomputed from the stored terms under that iteration's weights
+(`Annealer.recost`) before the Metropolis test, so a change of alpha/beta between stages never
+compares costs measured under two objectives.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from mjx_infant.config import param
+from mjx_infant.control import rollout
+from mjx_infant.control.knobs import ControlKnobs
+from mjx_infant.control.params import Space
+from mjx_infant.control.rollout import EpisodeConfig, Terms
+from mjx_infant.errors import ConfigError
+from mjx_infant.model.infant import Infant
+from mjx_infant.optim import anneal, objective, schedule
+
+
+@dataclass(frozen=True)
+class AnnealConfig:
+    population: int = param(64, lo=1, doc="SA chains (or walkers, or tempering rungs)")
+    mode: str = param("chains", choices=("chains", "walkers", "tempering"))
+    seed: int = param(0, lo=0)
+    t0: float = param(1.0, lo=0, lo_open=True, doc="initial temperature (in units of U)")
+    cooling: float = param(0.99, lo=0, lo_open=True, hi=1.0, doc="geometric cooling per iteration")
+    t_min: float = param(1e-3, lo=0, lo_open=True)
+    sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
+    sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
+    sigma_max: float = param(0.3, lo=0, lo_open=True, hi=1.0)
+    target_accept: float = param(0.3, lo=0.01, hi=0.99)
+    adapt_rate: float = param(0.05, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
+    reheat: float = param(3.0, lo=1.0, doc="temperature factor at each stage change (1: none)")
+    ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
+    initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
+    init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords)")
+
+    def check(self):
+        if not self.sigma_min <= self.sigma0 <= self.sigma_max:
+            raise ConfigError(f"sigma0 {self.sigma0} must lie in [sigma_min {self.sigma_min}, sigma_max {self.sigma_max}]")
+
+
+class DevelopKnobs(NamedTuple):
+    """Every number of a run that may change without changing a shape, as array leaves."""
+
+    key: jax.Array  # from anneal.seed
+    sa: anneal.SAParams
+    w: jax.Array  # eq. 20's alpha + beta = w
+    scales: objective.Scales
+    control: ControlKnobs
+    schedule: schedule.StageRow  # the per-iteration table, (total, ...)
+    x0: jax.Array  # (n,) unit-space start point
+    init_spread: jax.Array
+
+
+class Development(NamedTuple):
+    """What `make_run` returns: pure functions plus the static pieces the job loop needs."""
+
+    init: Callable  # knobs -> SAState
+    chunk: Callable  # (SAState, knobs) -> (SAState, metrics of each iteration)
+    space: Space
+    schedule: schedule.Schedule
+    annealer: anneal.Annealer
+    steps_per_rollout: int
+
+
+def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
+    f = jnp.float32
+    return anneal.SAParams(t0=f(cfg.t0), cooling=f(cfg.cooling), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
+                           sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
+                           target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate), reheat=f(cfg.reheat))
+
+
+def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, sched: schedule.Schedule,
+             chunk_size: int, runs: int = 1) -> Development:
+    """The pure programs of one developmental run; its numbers come in as `DevelopKnobs`. `runs`:
+    how many runs the caller stacks on a leading axis (a sweep group), for the backend's buffers."""
+    run_one = rollout.make_rollout(infant, space, episode, worlds=a.population * runs)
+    # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types, so the
+    # rollout is traced (and batched) once.
+    evaluate = jax.jit(jax.vmap(run_one, in_axes=(0, 0, None)))
+    annealer = anneal.Annealer(pop_size=a.population, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio)
+    steps = int(round(episode.seconds / (infant.model.opt.timestep * episode.control_substeps)))
+    steps *= episode.control_substeps
+
+    def evaluate_at(x, it, key, point, kn: DevelopKnobs):
+        g = kn.control._replace(reflex_extensor=kn.control.reflex_extensor * point.reflex,
+                                reflex_flexor=kn.control.reflex_flexor * point.reflex)
+        keys = jax.random.split(jax.random.fold_in(key, it), a.population)
+        return evaluate(jax.vmap(space.from_unit)(x), keys, g).terms
+
+    def weights_at(point, kn: DevelopKnobs):
+        return objective.weights(point.alpha_fraction, point.eye, kn.w)
+
+    def init(kn: DevelopKnobs):
+        k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
+        x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (a.population, space.size)))
+        point = schedule.lookup(kn.schedule, 0)
+        terms = evaluate_at(x, 0, k_eval, point, kn)
+        f = objective.cost(terms, weights_at(point, kn), kn.scales)
+        return annealer.init(k_sa, x, f, kn.sa, aux0=terms)
+
+    def chunk(state: anneal.SAState, kn: DevelopKnobs):
+        rollout_key = jax.random.fold_in(kn.key, 1)  # initial-state noise: fold_in(iteration)
+
+        def step(state: anneal.SAState, _):
+            it = state.iteration
+            point = schedule.lookup(kn.schedule, it)
+            wt = weights_at(point, kn)
+            state = annealer.recost(state, objective.cost(state.aux, wt, kn.scales),
+                                    objective.cost(state.best_aux, wt, kn.scales))
+            state, proposals = annealer.ask(state, kn.sa, point.mask)
+            terms = evaluate_at(proposals, it, rollout_key, point, kn)
+            f_new = objective.cost(terms, wt, kn.scales)
+            state = annealer.tell(state, proposals, f_new, kn.sa, reheat=point.stage_start & (kn.sa.reheat > 1.0),
+                                  aux_new=terms)
+            return state, _metrics(it, point, wt, state, f_new, terms)
+
+        return jax.lax.scan(step, state, None, length=chunk_size)
+
+    return Development(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps)
+
+
+def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms):
+    best = jnp.argmin(sa.best_f)
+    out = {
+        "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye,
+        "temperature": jnp.mean(sa.temperature), "sigma": jnp.mean(sa.sigma),
+        "acceptance": jnp.mean(sa.accepted.astype(jnp.float32)),
+        "best_U": sa.best_f[best], "best_x": sa.best_x[best], "best_chain": best,
+        "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
+        "current_U_mean": jnp.mean(sa.f),
+    }
+    for name, leaf in zip(Terms._fields, terms):
+        leaf = leaf.astype(jnp.float32)
+        out[f"{name}_mean"] = jnp.mean(leaf)
+        out[f"{name}_min"] = jnp.min(leaf)
+        out[f"{name}_max"] = jnp.max(leaf)
+    for name, leaf in zip(Terms._fields, sa.best_aux):
+        out[f"best_{name}"] = leaf[best]  # the population's best point's terms, in their own dtypes
+    return out

@@ -1,0 +1,71 @@
+"""The objective U of eq. 18 from a rollout's terms, under the stage's intension weights.
+
+    U = alpha * tracking / tracking_ref - beta * forward / progress_ref + w * power / power_ref
+        - eye * eye_height / eye_ref + fall_penalty * fell + nonfinite_penalty * nonfinite,
+    alpha + beta = w  (eq. 20).
+
+Interpretation. The paper writes the progress term as beta * integral of |r_B| dt; minimising that
+would keep the robot still, so we read it as a reward: progress is the upper body's forward
+displacement and enters with a minus sign, so that minimising U moves forward. Each term is divided
+by a reference scale (config) so that the weights compare terms of similar size; the paper does not
+give its scales. The eye term (the bipedal stage's "raise the eyes") is a reward in the same way.
+A fall costs a finite penalty (so annealing can still rank fallen candidates by their other terms),
+and a non-finite rollout a larger one; its terms are finite by construction (see `control.rollout`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from mjx_infant.config import param
+from mjx_infant.control.rollout import Terms
+
+
+@dataclass(frozen=True)
+class ObjectiveConfig:
+    w: float = param(1.0, lo=0, lo_open=True, doc="eq. 20: alpha + beta = w, and the power weight")
+    tracking_ref: float = param(0.5, lo=0, lo_open=True, doc="[rad^2 s] scale of the tracking term")
+    progress_ref: float = param(0.1, lo=0, lo_open=True, doc="[m] scale of the forward displacement")
+    power_ref: float = param(50.0, lo=0, lo_open=True, doc="[J] scale of the actuator work")
+    eye_ref: float = param(0.3, lo=0, lo_open=True, doc="[m] scale of the eye height")
+    fall_penalty: float = param(5.0, lo=0)
+    nonfinite_penalty: float = param(50.0, lo=0)
+
+
+class Scales(NamedTuple):
+    """ObjectiveConfig's numbers (except w, which goes into `Weights`) as array leaves, for sweeps."""
+
+    tracking_ref: jax.Array
+    progress_ref: jax.Array
+    power_ref: jax.Array
+    eye_ref: jax.Array
+    fall_penalty: jax.Array
+    nonfinite_penalty: jax.Array
+
+
+def scales(cfg: ObjectiveConfig) -> Scales:
+    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields))
+
+
+class Weights(NamedTuple):
+    alpha: jax.Array
+    beta: jax.Array
+    w: jax.Array
+    eye: jax.Array
+
+
+def weights(alpha_fraction, eye, w) -> Weights:
+    """alpha = fraction * w, beta = w - alpha (eq. 20)."""
+    alpha = alpha_fraction * w
+    return Weights(alpha=alpha, beta=w - alpha, w=jnp.asarray(w, jnp.float32), eye=jnp.asarray(eye, jnp.float32))
+
+
+def cost(terms: Terms, wt: Weights, cfg: Scales) -> jax.Array:
+    """U for one rollout's terms (broadcasts over leading axes)."""
+    u = (wt.alpha * terms.tracking / cfg.tracking_ref - wt.beta * terms.forward / cfg.progress_ref
+         + wt.w * terms.power / cfg.power_ref - wt.eye * terms.eye_height / cfg.eye_ref)
+    u = u + cfg.fall_penalty * terms.fell.astype(u.dtype) + cfg.nonfinite_penalty * terms.nonfinite.astype(u.dtype)
+    return jnp.where(jnp.isfinite(u), u, cfg.nonfinite_penalty * 10)
