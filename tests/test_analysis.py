@@ -70,8 +70,9 @@ def test_without_libegl_the_package_imports_and_render_says_what_is_missing(tmp_
 
     code = ("import ctypes.util; ctypes.util.find_library = lambda name: None\n"
             "import os, mjx_infant; from mjx_infant import cli\n"
-            "print(os.environ['MUJOCO_GL'])\n"
-            f"raise SystemExit(cli.main(['render', {str(tmp_path)!r}, '--out', {str(tmp_path / 'v.mp4')!r}]))\n")
+            f"code = cli.main(['render', {str(tmp_path)!r}, '--out', {str(tmp_path / 'v.mp4')!r}])\n"
+            "print(os.environ['MUJOCO_GL'])\n"  # the command, not the import, chooses it
+            "raise SystemExit(code)\n")
     env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
     assert out.stdout.split() == ["disable"]
