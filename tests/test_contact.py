@@ -24,7 +24,7 @@ def test_dropped_body_settles_to_the_predicted_penetration(stiffness):
     assert d.ncon == 4 and len(supports) == 4  # exactly the hands and knees carry the body
     depth = np.array([-c.dist for c in supports])
     # Physical prediction for four equal springs: mean depth = M g / (4 K_E), whatever the load split.
-    predicted = floor.resting_penetration(inf.config.floor, m.body_mass.sum() * 9.81 / 4)
+    predicted = floor.resting_penetration(inf.floor, m.body_mass.sum() * 9.81 / 4)
     # 1 %: after 2 s the residual motion is < 1e-3 m/s and the Newton solver (4 iterations) leaves
     # a small force residual; a wrong stiffness mapping is off by tens of percent.
     assert depth.mean() == pytest.approx(predicted, rel=0.01)
