@@ -40,6 +40,23 @@ class RunConfig:
 
 
 @dataclass(frozen=True)
+class AnalysisConfig:
+    """How `mjx-infant analyze` re-simulates and measures (`analysis.gait` documents each rule)."""
+
+    seconds: float = param(10.0, lo=1.0, hi=600.0,
+                           doc="re-simulation length [s], whatever the episode's: 8 strides after the transient")
+    transient: float = param(2.0, lo=0.0, hi=60.0, doc="start transient dropped before any gait metric [s]")
+    min_stance: float = param(0.03, lo=0.0, hi=1.0, doc="shorter contacts are grazes, dropped [s]")
+    min_swing: float = param(0.03, lo=0.0, hi=1.0, doc="shorter gaps between contacts are bounces, filled [s]")
+    phase_tol: float = param(0.1, lo=0.01, hi=0.25, doc="tolerance of 'together' / 'anti-phase' [cycles]")
+    section_phase: float = param(0.0, lo=0.0, hi=6.2832, doc="pacemaker phase of the Poincare section [rad]")
+
+    def check(self):
+        if self.transient >= self.seconds:
+            raise ConfigError(f"transient {self.transient} must be shorter than seconds {self.seconds}")
+
+
+@dataclass(frozen=True)
 class Config:
     body: BodyConfig = BodyConfig()
     posture: PostureConfig = PostureConfig()
@@ -54,6 +71,7 @@ class Config:
     schedule: ScheduleConfig = ScheduleConfig()
     anneal: AnnealConfig = AnnealConfig()
     run: RunConfig = RunConfig()
+    analysis: AnalysisConfig = AnalysisConfig()
 
 
 def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:
@@ -87,11 +105,12 @@ def space(cfg: Config) -> Space:
     return params.space(cfg.params)
 
 
-# The config keys that reach the program only through `DevelopKnobs` (a key names itself and
-# everything under it). Configs that agree on every other key (`static_signature`) share one program.
+# The config keys that reach the program only through `DevelopKnobs`, or not at all (`analysis`); a
+# key names itself and everything under it. Configs that agree on every other key
+# (`static_signature`) share one program.
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.cooling", "anneal.t_min", "anneal.sigma0", "anneal.sigma_min",
            "anneal.sigma_max", "anneal.target_accept", "anneal.adapt_rate", "anneal.reheat", "anneal.initial",
-           "anneal.init_spread", "objective", "schedule", "gait", "reflex", "tones")
+           "anneal.init_spread", "objective", "schedule", "gait", "reflex", "tones", "analysis")
 
 
 def knobs(cfg: Config, sp: Space) -> DevelopKnobs:

@@ -45,8 +45,9 @@ for name in dict.fromkeys(stage):
 # ## Trained against untrained: re-simulated with traces
 
 # %%
-infant, sims = analysis.resimulate(run)
-metrics = {name: analysis.gait_metrics(terms, traces, run.config.body) for name, (terms, traces) in sims.items()}
+infant, sims = analysis.resimulate(run, seconds=run.config.analysis.seconds)
+metrics = {name: analysis.gait_metrics(terms, traces, run.config.body, run.config.analysis)
+           for name, (terms, traces) in sims.items()}
 for key in metrics["best"]:
     print(f"{key:>24}  trained: {metrics['best'][key]}   untrained: {metrics['initial'][key]}")
 
@@ -58,7 +59,7 @@ figures = run.folder.figures
 figures.mkdir(exist_ok=True)
 analysis.fig_gains(run, "kp", figures / "gains_kp.png")
 analysis.fig_phases(run, figures / "phases.png")
-analysis.fig_roll(sims, figures / "roll_phase_portrait.png")
+analysis.fig_roll(sims, figures / "roll_phase_portrait.png", run.config.analysis)
 analysis.fig_gait_diagram(sims, figures / "gait_diagram.png")
 analysis.fig_force(sims, figures / "leg_force.png")
 try:

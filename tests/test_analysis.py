@@ -12,7 +12,8 @@ from PIL import Image
 from mjx_infant import cli
 
 ROOT = Path(__file__).parents[1]
-TINY = ["anneal.population=2", "episode.seconds=1.0", "run.chunk=1", "run.checkpoint_every=1", "schedule.ramp=1"] + [
+TINY = ["anneal.population=2", "episode.seconds=1.0", "run.chunk=1", "run.checkpoint_every=1", "schedule.ramp=1",
+        "analysis.seconds=1.0", "analysis.transient=0.2"] + [
     f"schedule.stages.{s}.iterations=1" for s in ("tones", "primitive", "efficient", "bipedal")]
 
 

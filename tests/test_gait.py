@@ -1,34 +1,85 @@
-"""Gait measures (mjx_infant.gait) on synthetic traces with known timing. Pure NumPy, fast."""
-import math
+"""Gait measures (mjx_infant.analysis.gait) on synthetic traces with known timing. Pure NumPy, fast.
 
+Every trace here is built from a known answer: touch-downs from per-limb phase offsets, a duty
+factor and a period; roll = A sin(pacemaker phase + a known perturbation) with its derivative as
+roll_rate; the pacemaker phase 2 pi t / period mod 2 pi; the base moving forward at a known speed.
+"""
 import numpy as np
 import pytest
 
 from mjx_infant.analysis import gait
-from mjx_infant.model import body
 
 DT = 0.01
+TWO_PI = 2 * np.pi
+
+# offsets in LIMBS order (left_arm, right_arm, left_leg, right_leg), in cycles
+TROT = (0.0, 0.5, 0.5, 0.0)         # LA with RL, RA with LL: diagonal couplets, D = 50
+PACE = (0.0, 0.5, 0.0, 0.5)         # LA with LL, RA with RL: D = 0
+LATERAL = (0.25, 0.75, 0.0, 0.5)    # LL 0, LA 0.25, RL 0.5, RA 0.75: D = 25
+DIAGONAL = (0.75, 0.25, 0.0, 0.5)   # LL 0, RA 0.25, RL 0.5, LA 0.75: D = 75
+BOUND = (0.0, 0.0, 0.5, 0.5)        # arms together, legs together, half a cycle apart: D = 50
+GALLOP = (0.0, 0.1, 0.5, 0.6)       # a bound with a 0.1-cycle lead in each pair: D = 50
 
 
-def pattern(offsets, period=1.0, duty=0.75, dt=DT, seconds=10.0):
-    """(time, contact) with limb i touching down at offsets[i] * period + k * period."""
-    t = np.arange(round(seconds / dt)) * dt
+# --------------------------------------------------------------------------------------------
+# synthetic trace builders
+# --------------------------------------------------------------------------------------------
+
+def contact_pattern(t, offsets, period=1.0, duty=0.75):
+    """(T, 4) bool: limb i in contact from (offsets[i] + k) * period for duty * period."""
     off = np.asarray(offsets, dtype=float) * period
-    c = np.mod(t[:, None] - off[None, :] + 1e-9, period) < duty * period
-    return t, c
+    return np.mod(t[:, None] - off[None, :] + 1e-9, period) < duty * period - 1e-9
 
 
-def from_periods(periods, offsets, duty=0.75, dt=DT):
+def crawl(offsets=TROT, period=1.0, duty=0.75, seconds=12.0, amp=0.05, roll_phase=None,
+          roll_noise=0.0, forward=0.03, seed=0):
+    """Traces of a steady crawl: contacts from `contact_pattern`, roll = amp sin(pace +
+    roll_phase) (+ noise), roll_rate its derivative (the perturbation's own rate ignored), base
+    x = forward t."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(round(seconds / DT)) * DT
+    pace = TWO_PI * t / period
+    phi = pace + (0.0 if roll_phase is None else roll_phase)
+    w = TWO_PI / period
+    base = np.stack([forward * t, 0.0 * t, 0.2 + 0.0 * t], axis=1)
+    return {
+        "time": t,
+        "tip_contact": contact_pattern(t, offsets, period, duty),
+        "roll": amp * np.sin(phi) + roll_noise * rng.standard_normal(t.size),
+        "roll_rate": amp * w * np.cos(phi) + roll_noise * w * rng.standard_normal(t.size),
+        "phase_pace": np.mod(pace, TWO_PI),
+        "base": base,
+        "limb_force": 10.0 * contact_pattern(t, offsets, period, duty),
+    }
+
+
+def from_periods(periods, offsets, duty=0.75):
     """(time, contact): every limb runs the same stride sequence `periods`, shifted by offsets
     (in cycles of the mean period); each stride in contact for duty of its own length."""
     starts = np.concatenate([[0.0], np.cumsum(periods)])
-    t = np.arange(round((starts[-1] + 2.0) / dt)) * dt
+    t = np.arange(round((starts[-1] + 2.0) / DT)) * DT
     c = np.zeros((t.size, len(offsets)), bool)
     mean = float(np.mean(periods))
     for i, o in enumerate(offsets):
         for s, p in zip(starts[:-1] + o * mean + 0.5, periods):  # +0.5 s: start after t = 0
             c[(t >= s) & (t < s + duty * p), i] = True
     return t, c
+
+
+def bouncy(contact, swing_graze_at=0.125):
+    """The contact with every touch-down bouncing (10 ms contact, 20 ms lift, re-touch) and a
+    10 ms graze ``swing_graze_at`` seconds after every lift-off (mid-swing)."""
+    c = contact.copy()
+    for i in range(c.shape[1]):
+        col = contact[:, i].astype(np.int8)
+        up = np.flatnonzero(np.diff(col) > 0) + 1
+        down = np.flatnonzero(np.diff(col) < 0) + 1
+        for k in up:
+            c[k + 1:k + 3, i] = False
+        for k in down + round(swing_graze_at / DT):
+            if k < c.shape[0]:
+                c[k, i] = True
+    return c
 
 
 def known_lags(offsets):
@@ -41,17 +92,37 @@ def circ_err(a, b):
     return np.minimum(d, 1.0 - d)
 
 
-# offsets in LIMBS order: left_arm, right_arm, left_leg, right_leg
-TROT = (0.0, 0.5, 0.5, 0.0)
-LATERAL = (0.25, 0.75, 0.0, 0.5)   # LL 0, LA 0.25, RL 0.5, RA 0.75: D = 25
-DIAGONAL = (0.75, 0.25, 0.0, 0.5)  # LL 0, RA 0.25, RL 0.5, LA 0.75: D = 75
-PACE = (0.0, 0.5, 0.0, 0.5)
-BOUND = (0.0, 0.0, 0.5, 0.5)
-PRONK = (0.0, 0.0, 0.0, 0.0)
+def nan_without_reason(summary):
+    """Paths of the NaNs in a `summarize` dict that have no reason string."""
+    reasons, missing = summary["reasons"], []
+    for key in ("duty_factor", "stride_period", "stride_period_cv"):
+        for limb, v in summary[key].items():
+            if np.isnan(v) and not isinstance(reasons[key].get(limb), str):
+                missing.append(f"{key}[{limb}]")
+    for i, a in enumerate(gait.LIMBS):
+        for j, b in enumerate(gait.LIMBS):
+            if np.isnan(summary["phase"][i, j]) and not isinstance(
+                    reasons["phase"].get(a, {}).get(b), str):
+                missing.append(f"phase[{a}][{b}]")
+    for key in ("diagonality", "speed", "relative_spread", "return_multiplier", "roll_amplitude"):
+        if np.isnan(summary[key]) and not isinstance(reasons[key], str):
+            missing.append(key)
+    return missing
 
 
-def test_limb_order_matches_body():
-    assert gait.LIMBS == body.LIMBS
+SUMMARY_KEYS = {
+    "window", "strides", "duty_factor", "stride_period", "stride_period_cv", "phase",
+    "phase_coherence", "diagonality", "gait", "diagonal_in_phase", "speed", "section_points",
+    "relative_spread", "return_multiplier", "roll_amplitude", "limit_cycle", "reasons",
+}
+
+
+# --------------------------------------------------------------------------------------------
+# contact events and debouncing
+# --------------------------------------------------------------------------------------------
+
+def test_limb_order():
+    assert gait.LIMBS == ("left_arm", "right_arm", "left_leg", "right_leg")
 
 
 def test_events_midpoint_times():
@@ -62,129 +133,357 @@ def test_events_midpoint_times():
     np.testing.assert_allclose(lo, [0.05, 0.45])
 
 
-def test_trot_diagonal_couplets():
-    t, c = pattern(TROT)
-    np.testing.assert_allclose(gait.duty_factor(t, c), 0.75, atol=0.02)
-    ph = gait.phase_matrix(t, c)
-    assert np.all(circ_err(ph, known_lags(TROT)) < 0.02)
-    assert np.all((ph >= 0) & (ph < 1))
-    assert gait.diagonal_in_phase(ph)
-    assert gait.gait_name(ph) == "trot"
-    assert gait.diagonality(ph) == pytest.approx(50.0, abs=2.0)
-    assert np.all(gait.period_cv(t, c) < 0.01)
-    for p in gait.stride_periods(t, c):
-        np.testing.assert_allclose(p, 1.0, atol=0.011)
-    np.testing.assert_allclose(circ_err(gait.phase_offsets(t, c, reference=2), known_lags(TROT)[2]),
-                               0.0, atol=0.02)
-    # normalising by one limb's strides gives the same lags when all share one period
-    assert np.all(circ_err(gait.phase_matrix(t, c, reference=0), known_lags(TROT)) < 0.02)
+def test_debounce_fills_bounces_then_drops_grazes():
+    t = (np.arange(40) * DT).astype(np.float32)  # float32 times, as in traces.npz
+    runs = ["00", "1111", "00", "111111", "000", "1", "0000", "111", "0000", "11", "0", "11",
+            "0000", "11"]
+    want = ["00", "1" * 12, "000", "0", "0000", "111", "0000", "11111", "0000", "00"]
+    c = np.array(list("".join(runs))) == "1"
+    want = np.array(list("".join(want))) == "1"
+    assert c.size == want.size == 40
+    # the 20 ms gap between two contacts is filled, a 30 ms gap is kept (not shorter than 30 ms);
+    # the isolated 10 ms contact is dropped, a 30 ms contact is kept; a 10 ms gap is filled (2 + 1
+    # + 2 samples: 50 ms of contact, kept); the 20 ms contact cut by the end of the trace is
+    # dropped; the gap before the first contact is kept (it is not between two contacts)
+    got = gait.debounce(t, c, 0.03, 0.03)[:, 0]
+    np.testing.assert_array_equal(got.astype(int), want.astype(int))
+    np.testing.assert_array_equal(gait.debounce(t, c, 0.0, 0.0)[:, 0], c)  # off: unchanged
+    assert np.array_equal(gait.debounce(t, got, 0.03, 0.03)[:, 0], got)  # idempotent
+
+
+def test_bouncing_contact_gives_clean_measures():
+    tr = crawl(TROT, period=1.0, duty=0.75, seconds=14.0)
+    t, clean = tr["time"], tr["tip_contact"]
+    dirty = bouncy(clean)
+    n_clean = sum(td.size for td, _ in gait.events(t, clean))
+    assert sum(td.size for td, _ in gait.events(t, dirty)) > 2.5 * n_clean  # bounce + graze
+    for name, f, tol in (("duty", gait.duty_factor, 0.02), ("cv", gait.stride_period_cv, 0.02)):
+        np.testing.assert_allclose(f(t, dirty), f(t, clean), atol=tol, err_msg=name)
+    np.testing.assert_allclose(gait.stride_period(t, dirty), gait.stride_period(t, clean),
+                               rtol=0.01)
+    np.testing.assert_allclose(gait.stride_period(t, clean), 1.0, rtol=0.01)
+    np.testing.assert_allclose(gait.duty_factor(t, clean), 0.75, atol=0.02)
+    # without debouncing the same trace has three touch-downs a stride: the measures break
+    raw = {"min_stance": 0.0, "min_swing": 0.0}
+    assert np.all(gait.stride_period_cv(t, dirty, **raw) > 0.5)
+    assert np.all(gait.stride_period(t, dirty, **raw) < 0.4)
+    s_dirty = gait.summarize({**tr, "tip_contact": dirty})
+    assert s_dirty["gait"] == "trot" and s_dirty["diagonal_in_phase"]
+    assert gait.summarize({**tr, "tip_contact": dirty}, **raw)["gait"] == "irregular"
+
+
+def test_transient_is_dropped():
+    """A different gait (pace, 0.6 s strides) in the first 2 s, then a trot at 1.0 s strides."""
+    tr = crawl(TROT, period=1.0, seconds=12.0)
+    t = tr["time"]
+    start = t < 2.0
+    tr["tip_contact"][start] = contact_pattern(t[start], PACE, period=0.6, duty=0.6)
+    s = gait.summarize(tr)  # default transient 2.0 s
+    assert s["window"][0] == pytest.approx(2.0)
+    assert s["gait"] == "trot"
+    for limb in gait.LIMBS:
+        assert s["stride_period"][limb] == pytest.approx(1.0, rel=0.01)
+        assert s["stride_period_cv"][limb] < 0.02
+    kept = gait.summarize(tr, transient=0.0)
+    assert max(kept["stride_period_cv"].values()) > 0.1  # the start's strides are counted
 
 
 def test_duty_factor_whole_strides_and_nan():
-    t, c = pattern(TROT, duty=0.4, seconds=7.3)  # ends mid-stride: partial strides are excluded
+    t = np.arange(round(7.3 / DT)) * DT  # ends mid-stride: partial strides are excluded
+    c = contact_pattern(t, TROT, duty=0.4)
     np.testing.assert_allclose(gait.duty_factor(t, c), 0.4, atol=0.02)
     c2 = c.copy()
     c2[:, 1] = False
     c2[300:320, 1] = True  # one touch-down only
     d = gait.duty_factor(t, c2)
-    assert math.isnan(d[1]) and not np.isnan(d[[0, 2, 3]]).any()
-    assert math.isnan(gait.period_cv(t, c2)[1])
-
-
-@pytest.mark.parametrize("offsets, name, d", [
-    (LATERAL, "lateral sequence walk", 25.0),
-    (DIAGONAL, "diagonal sequence walk", 75.0),
-    (PACE, "pace", 0.0),
-    (BOUND, "bound", 50.0),
-    (PRONK, "pronk", 0.0),
-])
-def test_named_gaits(offsets, name, d):
-    t, c = pattern(offsets)
-    ph = gait.phase_matrix(t, c)
-    assert np.all(circ_err(ph, known_lags(offsets)) < 0.02)
-    assert gait.gait_name(ph) == name
-    assert circ_err(gait.diagonality(ph) / 100.0, d / 100.0) < 0.02
-    assert gait.diagonal_in_phase(ph) is False
-
-
-def test_irregular_and_nan_phase():
-    t, c = pattern((0.0, 0.3, 0.1, 0.8))  # no left/right symmetry
-    assert gait.gait_name(gait.phase_matrix(t, c)) == "irregular"
-    nan = np.full((4, 4), np.nan)
-    assert gait.gait_name(nan) == "irregular" and not gait.diagonal_in_phase(nan)
-    assert math.isnan(gait.diagonality(nan))
+    assert np.isnan(d[1]) and not np.isnan(d[[0, 2, 3]]).any()
+    assert np.isnan(gait.stride_period_cv(t, c2)[1]) and np.isnan(gait.stride_period(t, c2)[1])
+    s = gait.summarize({"time": t, "tip_contact": c2, "roll": 0 * t, "roll_rate": 0 * t,
+                        "phase_pace": np.mod(TWO_PI * t, TWO_PI), "base": np.zeros((t.size, 3))})
+    assert "fewer than 2 touch-downs" in s["reasons"]["duty_factor"]["right_arm"]
+    assert "fewer than 3 touch-downs" in s["reasons"]["stride_period_cv"]["right_arm"]
+    assert set(s["reasons"]["duty_factor"]) == {"right_arm"}
+    assert s["gait"] == "irregular" and "whole strides" in s["reasons"]["gait"]
+    assert nan_without_reason(s) == []
 
 
 def test_jittered_period_cv():
     rng = np.random.default_rng(0)
     periods = rng.normal(1.0, 0.1, size=300)
     t, c = from_periods(periods, TROT)
-    cv = gait.period_cv(t, c)
-    assert np.all(np.abs(cv - 0.1) < 0.03)
+    cv = gait.stride_period_cv(t, c, transient=0.0)
     drawn = np.std(periods, ddof=1) / np.mean(periods)
     assert np.all(np.abs(cv - drawn) < 0.005)  # only the 0.01 s sampling separates them
     np.testing.assert_allclose(gait.duty_factor(t, c), 0.75, atol=0.02)
     assert gait.gait_name(gait.phase_matrix(t, c)) == "trot"
 
 
-@pytest.mark.parametrize("zeta", [0.02, 0.05, 0.1])
-def test_poincare_damped_oscillator(zeta):
-    w = 2 * np.pi
-    wd = w * math.sqrt(1 - zeta ** 2)
-    t = np.arange(0.0, 30.0, 0.002)
-    env = np.exp(-zeta * w * t)
-    roll = env * np.sin(wd * t)
-    rate = env * (wd * np.cos(wd * t) - zeta * w * np.sin(wd * t))
-    exact = math.exp(-2 * math.pi * zeta / math.sqrt(1 - zeta ** 2))
-    for section in gait.SECTIONS:
-        pts = gait.poincare(t, roll, rate, section=section)
-        assert pts.shape[1] == 2 and pts.shape[0] >= 25
-        lam = gait.return_multiplier(pts)
-        assert lam == pytest.approx(exact, rel=0.02)
-    up = gait.poincare(t, roll, rate)
-    assert np.all(up[:, 0] == 0.0) and np.all(up[:, 1] > 0)
-    top = gait.poincare(t, roll, rate, section="maximum of roll")
-    assert np.all(top[:, 1] == 0.0) and np.all(top[:, 0] > 0)
-    with pytest.raises(ValueError):
-        gait.poincare(t, roll, rate, section="nope")
+# --------------------------------------------------------------------------------------------
+# phases and gait names
+# --------------------------------------------------------------------------------------------
+
+def test_phase_matrix_trot():
+    tr = crawl(TROT)
+    t, c = tr["time"], tr["tip_contact"]
+    ph = gait.phase_matrix(t, c)
+    assert np.all(circ_err(ph, known_lags(TROT)) < 0.02)
+    assert np.all((ph >= 0) & (ph < 1))
+    assert np.all(gait.phase_coherence(t, c) > 0.99)
+    np.testing.assert_allclose(circ_err(gait.phase_offsets(t, c, reference=2), known_lags(TROT)[2]),
+                               0.0, atol=0.02)
+    # normalising by one limb's strides gives the same lags when all share one period
+    assert np.all(circ_err(gait.phase_matrix(t, c, reference=0), known_lags(TROT)) < 0.02)
 
 
-def test_poincare_limit_cycle_smooth():
-    """roll = A(t) sin(2 pi t), A(t) = 1 + (A0 - 1) lam^t: on the upward roll crossings (t = k)
-    the roll rate is 2 pi A_k, a return map with multiplier lam and fixed point 2 pi."""
-    lam, a0 = 0.6, 2.0
-    t = np.arange(0.0, 12.0, 0.001)
-    a = 1 + (a0 - 1) * lam ** t
-    da = (a0 - 1) * math.log(lam) * lam ** t
-    roll = a * np.sin(2 * np.pi * t)
-    rate = da * np.sin(2 * np.pi * t) + a * 2 * np.pi * np.cos(2 * np.pi * t)
-    pts = gait.poincare(t, roll, rate)
-    assert gait.return_multiplier(pts) == pytest.approx(lam, abs=0.05)
-    # spread shrinks as the trajectory settles on the cycle
-    assert gait.return_spread(pts[-4:]) < 0.1 * gait.return_spread(pts[:4])
+@pytest.mark.parametrize("offsets, name, d, diag", [
+    (TROT, "trot", 50.0, True),
+    (PACE, "pace", 0.0, False),
+    (LATERAL, "lateral-sequence walk", 25.0, False),
+    (DIAGONAL, "diagonal-sequence walk", 75.0, False),
+    (BOUND, "bound/gallop", 50.0, False),
+    (GALLOP, "bound/gallop", 50.0, False),
+])
+@pytest.mark.parametrize("period, duty", [(1.0, 0.75), (0.87, 0.6)])
+def test_named_gaits(offsets, name, d, diag, period, duty):
+    s = gait.summarize(crawl(offsets, period=period, duty=duty, seconds=14.0))
+    assert np.all(circ_err(s["phase"], known_lags(offsets)) < 0.02)
+    assert s["gait"] == name and s["reasons"]["gait"] is None
+    assert circ_err(s["diagonality"] / 100.0, d / 100.0) < 0.03  # D within 3 points
+    assert s["diagonal_in_phase"] is diag
+    for limb in gait.LIMBS:
+        assert s["duty_factor"][limb] == pytest.approx(duty, abs=0.02)
+        assert s["stride_period"][limb] == pytest.approx(period, rel=0.01)
 
 
-def test_poincare_limit_cycle_per_cycle():
-    """Amplitude A_k = 1 + (A0 - 1) lam^k held through each cycle, switched at the downward roll
-    crossings (so roll stays continuous): the roll maxima follow the map exactly."""
-    lam, a0 = 0.6, 0.2
-    t = np.arange(0.0, 15.0, 0.001)
-    k = np.floor(t + 0.5)  # cycle k spans [k - 0.5, k + 0.5): its maximum is at k + 0.25
-    a = 1 + (a0 - 1) * lam ** k
-    roll = a * np.sin(2 * np.pi * t)
-    rate = a * 2 * np.pi * np.cos(2 * np.pi * t)
-    for section in gait.SECTIONS:
-        pts = gait.poincare(t, roll, rate, section=section)
-        assert gait.return_multiplier(pts) == pytest.approx(lam, abs=0.05)
-    assert math.isnan(gait.return_multiplier(pts[:2]))
-    assert math.isnan(gait.return_multiplier(np.tile([[0.0, 1.0]], (5, 1))))  # converged
+@pytest.mark.parametrize("d", [15.0, 35.0, 62.0, 85.0])
+def test_walks_between_the_couplets(d):
+    """Symmetrical walks at any D away from 0 and 50 take their Hildebrand name, D to 3 points."""
+    x = d / 100.0
+    offsets = (x, 0.5 + x, 0.0, 0.5)  # LL 0, LA x, RL 0.5, RA 0.5 + x
+    s = gait.summarize(crawl(offsets, period=0.93, duty=0.7))
+    assert abs(s["diagonality"] - d) < 3.0
+    assert s["gait"] == ("lateral-sequence walk" if d < 50 else "diagonal-sequence walk")
+    assert not s["diagonal_in_phase"]
 
 
-def test_return_spread():
-    pts = np.array([[0.0, 1.0], [0.0, 2.0], [0.0, 3.0]])
+def test_irregular_phases():
+    tr = crawl((0.0, 0.3, 0.1, 0.8))  # neither anti-phase nor in phase left-right
+    s = gait.summarize(tr)
+    assert s["gait"] == "irregular" and "left-right" in s["reasons"]["gait"]
+    nan = np.full((4, 4), np.nan)
+    assert gait.gait_name(nan) == "irregular" and not gait.diagonal_in_phase(nan)
+    assert np.isnan(gait.diagonality(nan))
+
+
+def test_irregular_without_consistent_phase():
+    """Right leg on its own period: its lags to the others drift through the cycle."""
+    tr = crawl(TROT, seconds=20.0)
+    t = tr["time"]
+    tr["tip_contact"][:, 3] = contact_pattern(t, (0.0,), period=1.37)[:, 0]
+    s = gait.summarize(tr)
+    assert min(s["stride_period_cv"].values()) < 0.02  # every limb is regular on its own
+    assert s["phase_coherence"][0, 3] < gait.MIN_COHERENCE
+    assert s["gait"] == "irregular" and "consistent phase" in s["reasons"]["gait"]
+    assert not s["diagonal_in_phase"]
+
+
+def test_irregular_from_stride_cv_and_too_few_strides():
+    rng = np.random.default_rng(1)
+    t, c = from_periods(np.clip(rng.normal(1.0, 0.4, size=30), 0.3, None), TROT)
+    ph = gait.phase_matrix(t, c)
+    cv = gait.stride_period_cv(t, c)
+    assert np.all(cv > gait.MAX_STRIDE_CV)
+    assert gait.gait_name(ph, stride_cv=cv) == "irregular"
+    short = gait.summarize(crawl(TROT, seconds=4.6))  # two whole strides after the transient
+    assert short["gait"] == "irregular" and "whole strides" in short["reasons"]["gait"]
+    assert gait.diagonal_in_phase(short["phase"])  # the two strides are a perfect trot, but
+    assert short["diagonal_in_phase"] is False  # too few to claim it
+    assert "whole strides" in short["reasons"]["diagonal_in_phase"]
+
+
+def test_jittered_trot_has_no_consistent_phase():
+    """Every touch-down jittered by up to +-0.15 cycle, independently: the mean phases are a
+    trot's, but no stride keeps them, so neither a gait nor the paper's claim is named."""
+    rng = np.random.default_rng(5)
+    t = np.arange(round(80.0 / DT)) * DT
+    c = np.zeros((t.size, 4), bool)
+    for i, o in enumerate(TROT):
+        for k in range(80):
+            s0 = k + o + rng.uniform(-0.15, 0.15)
+            c[(t >= s0) & (t < s0 + 0.4), i] = True
+    tr = {**crawl(TROT, seconds=80.0), "tip_contact": c}
+    s = gait.summarize(tr)
+    assert np.all(circ_err(s["phase"], known_lags(TROT)) < 0.06)  # (nearest partner: unbiased)
+    assert gait.diagonal_in_phase(s["phase"])  # the means alone would say "diagonal couplets"
+    assert s["phase_coherence"][0, 3] < gait.MIN_COHERENCE
+    assert s["gait"] == "irregular"
+    assert s["diagonal_in_phase"] is False
+    assert "consistent phase" in s["reasons"]["diagonal_in_phase"]
+
+
+# --------------------------------------------------------------------------------------------
+# limit cycle
+# --------------------------------------------------------------------------------------------
+
+def test_section_once_per_pacemaker_cycle():
+    """roll = A sin(4 pace) crosses zero upward four times a cycle; the section takes one point
+    per pacemaker cycle after the transient, whatever the roll does."""
+    period, seconds = 0.83, 15.0
+    tr = crawl(TROT, period=period, seconds=seconds)
+    t = tr["time"]
+    roll = 0.05 * np.sin(4 * TWO_PI * t / period)
+    up = np.sum((roll[:-1] < 0) & (roll[1:] >= 0))
+    wraps = np.arange(1, 100) * period  # phase_pace passes 0 at t = k * period
+    cycles = np.sum((wraps >= 2.0) & (wraps <= t[-1]))
+    pts = gait.poincare(t, roll, tr["roll_rate"], tr["phase_pace"])
+    assert abs(pts.shape[0] - cycles) <= 1
+    assert up > 3.5 * cycles  # (the zero-crossing section would have taken four times as many)
+    # without the transient: every cycle of the whole trace
+    all_cycles = np.sum(wraps <= t[-1])
+    assert abs(gait.poincare(t, roll, tr["roll_rate"], tr["phase_pace"], transient=0.0).shape[0]
+               - all_cycles) <= 1
+
+
+@pytest.mark.parametrize("section_phase", [np.pi / 2, np.pi, 0.0])
+def test_section_at_the_chosen_phase(section_phase):
+    """On roll = A sin(pace), the section at pace = p sits at (A sin p, A w cos p)."""
+    a, period = 0.05, 0.9
+    tr = crawl(TROT, period=period, amp=a, seconds=12.0)
+    pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], section_phase)
+    w = TWO_PI / period
+    # linear interpolation over one 0.01 s step: error below A (w dt)^2 / 8
+    err = a * (w * DT) ** 2 / 8 * max(1.0, w) + 1e-9
+    np.testing.assert_allclose(pts[:, 0], a * np.sin(section_phase), atol=err)
+    np.testing.assert_allclose(pts[:, 1], a * w * np.cos(section_phase), atol=err)
+
+
+def test_periodic_roll_is_a_limit_cycle():
+    tr = crawl(TROT, period=1.0, amp=0.05, roll_noise=0.002, seconds=15.0)
+    s = gait.summarize(tr)
+    assert s["limit_cycle"] == "limit cycle" and s["reasons"]["limit_cycle"] is None
+    assert s["relative_spread"] < gait.MAX_SPREAD
+    assert abs(s["return_multiplier"]) < 1
+    assert s["section_points"] == pytest.approx(13, abs=1)
+    assert s["speed"] == pytest.approx(0.03)
+    assert nan_without_reason(s) == []
+
+
+@pytest.mark.parametrize("noise", [1e-4, 0.0])
+def test_fallen_robot_is_no_cycle(noise):
+    """Crawling until a fall at 1 s, then lying on its side: roll constant (plus tiny noise),
+    base still, contacts constant; the pacemaker keeps running."""
+    tr = crawl(TROT, period=1.0, amp=0.05, seconds=12.0)
+    t = tr["time"]
+    rng = np.random.default_rng(3)
+    down = t >= 1.0
+    tr["roll"][down] = 1.2 + noise * rng.standard_normal(down.sum())
+    tr["roll_rate"][down] = noise * rng.standard_normal(down.sum())
+    tr["base"][down] = tr["base"][np.argmax(down) - 1] * [1, 1, 0.3]
+    tr["tip_contact"][down] = [True, False, True, False]
+    s = gait.summarize(tr)
+    assert s["limit_cycle"] == "no cycle"
+    assert "lying still" in s["reasons"]["limit_cycle"]
+    assert "stopped" in s["reasons"]["limit_cycle"]
+    assert s["section_points"] >= 9  # the section itself is fine: the verdict is the amplitude's
+    assert s["gait"] == "irregular"
+    assert np.isnan(s["stride_period"]["left_arm"]) and np.isnan(s["diagonality"])
+    assert nan_without_reason(s) == []
+
+
+def test_fell_flag_and_stopped_robot():
+    tr = crawl(TROT, roll_noise=0.001)
+    assert gait.summarize(tr)["limit_cycle"] == "limit cycle"
+    s = gait.summarize(tr, fell=True)
+    assert s["limit_cycle"] == "no cycle" and "fell" in s["reasons"]["limit_cycle"]
+    rocking = {**tr, "base": np.broadcast_to([0.1, 0.0, 0.2], tr["base"].shape)}
+    s = gait.summarize(rocking)  # periodic roll, but going nowhere
+    assert s["limit_cycle"] == "no cycle" and "stopped" in s["reasons"]["limit_cycle"]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_roll_with_random_walk_drift_is_no_cycle(seed):
+    """The roll's phase relative to the pacemaker diffuses (0.5 rad per cycle, rms): the same
+    trace without the drift is a limit cycle."""
+    seconds = 20.0
+    n = round(seconds / DT)
+    rng = np.random.default_rng(seed)
+    drift = np.cumsum(rng.standard_normal(n)) * 0.5 * np.sqrt(DT)  # per 1 s cycle: 0.5 rad
+    steady = gait.summarize(crawl(TROT, seconds=seconds, roll_noise=0.001, seed=seed))
+    s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=drift, roll_noise=0.001, seed=seed))
+    assert steady["limit_cycle"] == "limit cycle"
+    assert s["limit_cycle"] == "no cycle"
+    assert s["relative_spread"] > gait.MAX_SPREAD > steady["relative_spread"]
+
+
+def test_roll_detuned_from_the_pacemaker_is_no_cycle():
+    """Roll at 1.02 times the pacemaker's frequency: each cycle differs little from the last, but
+    the section point slides round the orbit (quasi-periodic, not locked: not a limit cycle)."""
+    seconds = 20.0
+    t = np.arange(round(seconds / DT)) * DT
+    s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=0.02 * TWO_PI * t))
+    assert s["limit_cycle"] == "no cycle"
+    assert s["relative_spread"] > gait.MAX_SPREAD
+
+
+def test_roll_with_random_phase_jumps_is_no_cycle():
+    seconds = 20.0
+    n = round(seconds / DT)
+    rng = np.random.default_rng(7)
+    jumps = rng.random(n) < 0.8 * DT  # about 0.8 jumps a second
+    phase = np.cumsum(np.where(jumps, rng.uniform(0, TWO_PI, n), 0.0))
+    s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=phase))
+    assert jumps[round(2.0 / DT):].sum() >= 8
+    assert s["limit_cycle"] == "no cycle"
+    assert s["relative_spread"] > gait.MAX_SPREAD
+
+
+def per_cycle_amplitude(lam, dev0, period=1.0, seconds=14.0):
+    """roll = A_k sin(pace), A_k = 1 + dev0 lam^k in cycle k, switched at pace = pi (where the
+    roll is 0, so it stays continuous): at pace = pi / 2 the roll is A_k, a return map with
+    multiplier lam and fixed point 1."""
+    tr = crawl(TROT, period=period, amp=1.0, seconds=seconds)
+    t = tr["time"]
+    k = np.floor(t / period + 0.5)  # cycle k spans pace in [2 pi k - pi, 2 pi k + pi)
+    a = 0.05 * (1 + dev0 * lam ** k)
+    pace = TWO_PI * t / period
+    tr["roll"] = a * np.sin(pace)
+    tr["roll_rate"] = a * TWO_PI / period * np.cos(pace)
+    return tr
+
+
+@pytest.mark.parametrize("lam", [0.6, -0.5, 0.85])
+def test_multiplier_of_a_stable_cycle(lam):
+    tr = per_cycle_amplitude(lam, dev0=1.0)
+    pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], np.pi / 2)
+    assert gait.return_multiplier(pts) == pytest.approx(lam, abs=0.02)
+    s = gait.summarize(tr, section_phase=np.pi / 2)
+    assert s["return_multiplier"] == pytest.approx(lam, abs=0.02)
+    assert s["limit_cycle"] == "limit cycle"
+
+
+def test_unstable_cycle_is_no_cycle():
+    tr = per_cycle_amplitude(1.25, dev0=0.005)
+    s = gait.summarize(tr, section_phase=np.pi / 2)
+    assert s["return_multiplier"] == pytest.approx(1.25, abs=0.02)
+    assert s["relative_spread"] < gait.MAX_SPREAD  # the spread alone would pass it
+    assert s["limit_cycle"] == "no cycle" and "multiplier" in s["reasons"]["limit_cycle"]
+
+
+def test_return_map_measures():
+    pts = np.array([[1.0, 10.0], [2.0, 10.0], [3.0, 10.0]])
     assert gait.return_spread(pts) == pytest.approx(np.std([1.0, 2.0, 3.0]))
+    assert gait.return_spread(pts, (2.0, 1.0)) == pytest.approx(np.std([1.0, 2.0, 3.0]) / 2)
     assert gait.return_spread(np.tile([[0.0, 1.0]], (4, 1))) == 0.0
+    assert np.isnan(gait.return_spread(pts, (0.0, 1.0)))
+    assert np.isnan(gait.return_multiplier(pts[:2]))
+    assert np.isnan(gait.return_multiplier(np.tile([[0.5, 1.0]], (5, 1))))  # converged
+    geometric = np.stack([1 + 0.7 ** np.arange(8), np.zeros(8)], axis=1)
+    assert gait.return_multiplier(geometric) == pytest.approx(0.7)
 
+
+# --------------------------------------------------------------------------------------------
+# speed, cost of transport, falls, summarize's inputs
+# --------------------------------------------------------------------------------------------
 
 def test_speed_cot_fall():
     t = np.arange(101) * 0.1  # 10 s
@@ -196,8 +495,8 @@ def test_speed_cot_fall():
     assert v == pytest.approx(0.05)
     assert gait.body_lengths_per_second(v, 0.5) == pytest.approx(0.1)
     assert gait.cost_of_transport(98.1, 10.0, 2.0) == pytest.approx(0.5)
-    assert gait.cost_of_transport(1.0, 10.0, 0.0) == math.inf
-    assert gait.cost_of_transport(1.0, 10.0, -1.0) == math.inf
+    assert gait.cost_of_transport(1.0, 10.0, 0.0) == np.inf
+    assert gait.cost_of_transport(1.0, 10.0, -1.0) == np.inf
     np.testing.assert_allclose(gait.cost_of_transport(9.81, 1.0, np.array([1.0, 0.0, 2.0])),
                                [1.0, np.inf, 0.5])
     assert gait.first_fall(t, base[:, 2], 0.1) == pytest.approx(6.3)
@@ -206,13 +505,36 @@ def test_speed_cot_fall():
     assert gait.fall_time(t, np.zeros(101, bool)) is None
 
 
-def test_summarize_dict_traces():
-    t, c = pattern(TROT)
-    traces = {"time": t, "tip_contact": c, "roll": 0.1 * np.sin(2 * np.pi * t),
-              "roll_rate": 0.2 * np.pi * np.cos(2 * np.pi * t),
-              "base": np.stack([0.02 * t, 0 * t, 0.2 + 0 * t], axis=1)}
-    s = gait.summarize(traces)
-    assert s["gait"] == "trot" and s["diagonal_in_phase"]
-    assert s["speed"] == pytest.approx(0.02)
-    assert s["duty_factor"]["left_arm"] == pytest.approx(0.75, abs=0.02)
-    assert s["poincare_spread"] < 1e-3
+class Attrs:
+    def __init__(self, d):
+        self.__dict__.update(d)
+
+
+def test_summarize_inputs_and_keys(tmp_path):
+    tr = crawl(TROT, roll_noise=0.001)
+    np.savez(tmp_path / "traces.npz", **{k: np.asarray(v, np.float32) if v.dtype == float else v
+                                         for k, v in tr.items()})
+    with np.load(tmp_path / "traces.npz") as npz:
+        outs = [gait.summarize(tr), gait.summarize(Attrs(tr)), gait.summarize(npz)]
+    for s in outs:
+        assert set(s) == SUMMARY_KEYS
+        assert set(s["reasons"]) >= {"duty_factor", "stride_period", "stride_period_cv", "phase",
+                                     "diagonality", "gait", "speed", "relative_spread",
+                                     "return_multiplier", "limit_cycle"}
+        for key in ("strides", "duty_factor", "stride_period", "stride_period_cv"):
+            assert tuple(s[key]) == gait.LIMBS
+        assert s["phase"].shape == (4, 4)
+        assert s["gait"] == "trot" and s["diagonal_in_phase"] is True
+        assert s["limit_cycle"] == "limit cycle"
+        assert s["duty_factor"]["left_arm"] == pytest.approx(0.75, abs=0.02)
+        assert s["speed"] == pytest.approx(0.03, rel=1e-3)
+    assert outs[2]["section_points"] == outs[0]["section_points"]
+    with pytest.raises(TypeError):
+        gait.summarize(tr, max_sprad=0.2)
+
+
+def test_trace_shorter_than_transient():
+    s = gait.summarize(crawl(TROT, seconds=1.5))
+    assert s["gait"] == "irregular" and s["limit_cycle"] == "no cycle"
+    assert np.isnan(s["speed"]) and nan_without_reason(s) == []
+    assert np.isnan(s["window"][0]) and isinstance(s["reasons"]["window"], str)

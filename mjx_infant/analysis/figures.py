@@ -8,6 +8,7 @@ import numpy as np
 
 from mjx_infant.analysis import gait
 from mjx_infant.analysis.results import RunResults
+from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.model.body import LIMBS
 
 LABEL = {"best": "trained (best)", "initial": "untrained (initial params)"}
@@ -97,16 +98,17 @@ def fig_objective(run: RunResults, path: Path):
     save_figure(fig, path)
 
 
-def fig_roll(sims: dict, path: Path):
+def fig_roll(sims: dict, path: Path, cfg: AnalysisConfig = AnalysisConfig()):
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     for ax, (name, fig_no) in zip(axes, (("best", 8), ("initial", 9))):
         tr = sims[name][1]
-        half = len(tr["time"]) // 4  # drop the first quarter: the transient from the start posture
-        ax.plot(tr["roll"][half:], tr["roll_rate"][half:], lw=0.8)
-        pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"])
+        keep = tr["time"] >= tr["time"][0] + cfg.transient  # the start transient, as in the metrics
+        ax.plot(tr["roll"][keep], tr["roll_rate"][keep], lw=0.8)
+        pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], cfg.section_phase,
+                            cfg.transient)
         if len(pts):
-            ax.plot(pts[:, 0], pts[:, 1], "o", ms=3, color="C3", label="Poincaré section")
+            ax.plot(pts[:, 0], pts[:, 1], "o", ms=3, color="C3", label="Poincaré section (once per cycle)")
             ax.legend(fontsize=7)
         ax.set_xlabel("roll angle [rad]")
         ax.set_ylabel("roll rate [rad/s]")

@@ -1,35 +1,60 @@
-"""`mjx-infant analyze`: re-simulate a run's trained and untrained robot, compute the gait metrics,
-draw the paper's figures into `figures/` and write `gait_metrics.json` and `report.md`."""
+"""`mjx-infant analyze`: re-simulate a run's trained and untrained robot (for `analysis.seconds`,
+whatever the episode's length), compute the gait metrics, draw the paper's figures into
+`figures/` and write `gait_metrics.json` and `report.md`: one table per metric, a row per limb,
+and the reason wherever a number could not be computed."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
-
-import numpy as np
 
 from mjx_infant.analysis import figures, gait
 from mjx_infant.analysis.results import RunResults, load, resimulate
+from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.model.body import LIMBS, BodyConfig
 
 
-def gait_metrics(terms: dict, traces: dict, body: BodyConfig) -> dict:
-    """`gait.summarize` of the traces, rounded for the report, plus the episode-level measures."""
-    g = gait.summarize(traces)
-    by_limb = lambda d: {k: round(float(v), 3) for k, v in d.items()}  # noqa: E731
+def gait_metrics(terms: dict, traces: dict, body: BodyConfig, cfg: AnalysisConfig = AnalysisConfig()) -> dict:
+    """`gait.summarize` of the traces plus the episode-level measures, JSON-ready: every NaN is
+    None, and its reason is under `reasons` with the same key."""
+    g = gait.summarize(traces, transient=cfg.transient, min_stance=cfg.min_stance, min_swing=cfg.min_swing,
+                       tol=cfg.phase_tol, section_phase=cfg.section_phase, fell=bool(terms["fell"]))
     length = body.head_length + body.torso_length
-    return {
-        "duty_factor": by_limb(g["duty_factor"]), "stride_period_s": by_limb(g["period_mean"]),
-        "stride_period_cv": by_limb(g["period_cv"]),
-        "phase_lag_to_left_arm": dict(zip(LIMBS, np.round(g["phase"][0], 3).tolist())),
-        "diagonality_percent": round(float(g["diagonality"]), 1), "gait": g["gait"],
-        "diagonal_in_phase": bool(g["diagonal_in_phase"]),
-        "speed_m_per_s": round(float(g["speed"]), 4),
-        "body_lengths_per_s": round(float(gait.body_lengths_per_second(g["speed"], length)), 3),
-        "cost_of_transport": round(float(gait.cost_of_transport(terms["power"], body.total_mass, terms["forward"])), 3),
-        "roll_return_spread": round(float(g["poincare_spread"]), 4),
-        "roll_return_multiplier": round(float(g["poincare_multiplier"]), 3),
+    cot = gait.cost_of_transport(terms["power"], body.total_mass, terms["forward"])
+    out = {
+        "window_s": list(g["window"]), "strides": g["strides"], "duty_factor": g["duty_factor"],
+        "stride_period_s": g["stride_period"], "stride_period_cv": g["stride_period_cv"],
+        "phase_after_left_arm": dict(zip(LIMBS, g["phase"][0].tolist())),
+        "diagonality_percent": g["diagonality"], "gait": g["gait"], "diagonal_in_phase": g["diagonal_in_phase"],
+        "speed_m_per_s": g["speed"], "body_lengths_per_s": gait.body_lengths_per_second(g["speed"], length),
+        "cost_of_transport": cot, "section_points": g["section_points"],
+        "roll_amplitude_rad": g["roll_amplitude"], "roll_return_spread": g["relative_spread"],
+        "roll_return_multiplier": g["return_multiplier"], "limit_cycle": g["limit_cycle"],
         "fell": bool(terms["fell"]), "fall_time_s": terms["fall_time"] if terms["fell"] else None,
     }
+    r = g["reasons"]
+    out["reasons"] = {
+        "duty_factor": r["duty_factor"], "stride_period_s": r["stride_period"],
+        "stride_period_cv": r["stride_period_cv"], "phase_after_left_arm": r["phase"].get(LIMBS[0], {}),
+        "diagonality_percent": r["diagonality"], "gait": r["gait"], "diagonal_in_phase": r["diagonal_in_phase"],
+        "speed_m_per_s": r["speed"], "roll_return_spread": r["relative_spread"],
+        "roll_return_multiplier": r["return_multiplier"], "limit_cycle": r["limit_cycle"],
+        "cost_of_transport": None if math.isfinite(cot) else "no forward progress",
+    }
+    return _finite(out)
+
+
+def _finite(x):
+    """NaN and infinities as None (JSON has neither), numpy scalars as Python numbers."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if hasattr(x, "item"):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return round(x, 4) if isinstance(x, float) else x
 
 
 # The figures of a report, by file name under the run folder's figures/, with their captions.
@@ -38,7 +63,7 @@ FIGURES = {
     "gains_kd.png": ("K_D", lambda run, inf, sims, p: figures.fig_gains(run, "kd", p)),
     "phases.png": ("phases", lambda run, inf, sims, p: figures.fig_phases(run, p)),
     "objective.png": ("objective", lambda run, inf, sims, p: figures.fig_objective(run, p)),
-    "roll_phase_portrait.png": ("roll", lambda run, inf, sims, p: figures.fig_roll(sims, p)),
+    "roll_phase_portrait.png": ("roll", lambda run, inf, sims, p: figures.fig_roll(sims, p, run.config.analysis)),
     "gait_diagram.png": ("gait", lambda run, inf, sims, p: figures.fig_gait_diagram(sims, p)),
     "leg_force.png": ("force", lambda run, inf, sims, p: figures.fig_force(sims, p)),
     "snapshots_trained.png": ("trained", lambda run, inf, sims, p: figures.fig_strip(inf, sims, p, "best")),
@@ -48,19 +73,50 @@ FIGURES = {
 
 def analyze(run_dir: str | Path, seconds: float | None = None) -> Path:
     """Writes `figures/*.png`, `gait_metrics.json` and `report.md` into the run folder; returns
-    the report's path."""
+    the report's path. `seconds`: the re-simulation's length (default `analysis.seconds`)."""
     run = load(run_dir)
     run.folder.figures.mkdir(exist_ok=True)
-    inf, sims = resimulate(run, seconds=seconds)
+    inf, sims = resimulate(run, seconds=run.config.analysis.seconds if seconds is None else seconds)
     for name, (_, draw) in FIGURES.items():
         draw(run, inf, sims, run.folder.figures / name)
-    metrics = {name: gait_metrics(sims[name][0], sims[name][1], run.config.body) for name in sims}
+    metrics = {name: gait_metrics(sims[name][0], sims[name][1], run.config.body, run.config.analysis)
+               for name in sims}
     run.folder.gait_metrics_file.write_text(json.dumps(metrics, indent=2) + "\n")
     return _report(run, sims, metrics)
 
 
+def _cell(value, reason) -> str:
+    if value is None:
+        return f"n/a ({reason})" if reason else "n/a"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return f"{value:.3g}" if isinstance(value, float) else str(value)
+
+
+def _table(title: str, rows: list[tuple[str, str, str]]) -> list[str]:
+    return [f"### {title}", "", "| | trained | untrained |", "|---|---|---|",
+            *[f"| {name} | {a} | {b} |" for name, a, b in rows], ""]
+
+
+def _per_limb(key: str, metrics: dict) -> list[tuple[str, str, str]]:
+    b, i = metrics["best"], metrics["initial"]
+    return [(limb, _cell(b[key][limb], b["reasons"].get(key, {}).get(limb)),
+             _cell(i[key][limb], i["reasons"].get(key, {}).get(limb))) for limb in LIMBS]
+
+
+def _scalar(key: str, label: str, metrics: dict) -> tuple[str, str, str]:
+    b, i = metrics["best"], metrics["initial"]
+    return label, _cell(b[key], b["reasons"].get(key)), _cell(i[key], i["reasons"].get(key))
+
+
+def _why(key: str, label: str, metrics: dict) -> tuple[str, str, str]:
+    """Why a verdict is what it is ('irregular', 'no cycle'), or '-' where nothing failed."""
+    return label, *(metrics[w]["reasons"].get(key) or "-" for w in ("best", "initial"))
+
+
 def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
-    s = run.summary
+    s, a = run.summary, run.config.analysis
+    seconds = len(sims["best"][1]["time"]) * (sims["best"][1]["time"][1] - sims["best"][1]["time"][0])
     lines = [f"# Run {run.path.name}", "",
              f"{s['iterations_done']} of {s['iterations_total']} iterations"
              f"{'' if s['finished'] else ' (not finished)'}, stages {', '.join(s['stages'])}, "
@@ -68,18 +124,36 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
              f"{run.config.episode.seconds:g} s episodes, wall {s['wall_seconds']:.0f} s. Best U {s['best_U']:.4f} "
              "(under the last stage's weights).", "",
              "Trained = `best_params.json`; untrained = the run's initial parameters "
-             f"({run.config.anneal.initial or 'the middle of every bound'}). Both re-simulated with the run's config.",
-             "", "| metric | trained | untrained |", "|---|---|---|"]
-    for key in metrics["best"]:
-        lines.append(f"| {key} | {metrics['best'][key]} | {metrics['initial'][key]} |")
-    for key in ("forward", "power", "tracking", "eye_height"):
-        lines.append(f"| {key} (episode term) | {sims['best'][0][key]:.4g} | {sims['initial'][0][key]:.4g} |")
+             f"({run.config.anneal.initial or 'the middle of every bound'}). Both re-simulated with the run's config "
+             f"for {seconds:.3g} s; every gait metric drops the first {a.transient:g} s and uses contacts debounced "
+             f"(contacts under {a.min_stance:g} s dropped, gaps under {a.min_swing:g} s filled). "
+             "`docs/analysis.md` defines each metric.", "", "## Gait", ""]
+    lines += _table("Duty factor (stance share of the stride)", _per_limb("duty_factor", metrics))
+    lines += _table("Stride period [s]", _per_limb("stride_period_s", metrics))
+    lines += _table("Stride-period CV", _per_limb("stride_period_cv", metrics))
+    lines += _table("Touch-down after the left arm's [cycles]", _per_limb("phase_after_left_arm", metrics))
+    lines += _table("Gait", [_scalar("gait", "name (Hildebrand)", metrics), _why("gait", "why irregular", metrics),
+                             _scalar("diagonality_percent", "diagonality D [%]", metrics),
+                             _scalar("diagonal_in_phase", "diagonal pairs in phase, left-right anti-phase "
+                                     "(the paper's 'diagonal sequence')", metrics)])
+    lines += _table("Torso roll (Poincaré section once per pacemaker cycle)", [
+        _scalar("limit_cycle", "verdict", metrics), _why("limit_cycle", "why no cycle", metrics),
+        _scalar("section_points", "section points", metrics),
+        _scalar("roll_amplitude_rad", "roll amplitude, peak to peak [rad]", metrics),
+        _scalar("roll_return_spread", "return-map spread / cycle size", metrics),
+        _scalar("roll_return_multiplier", "return-map multiplier", metrics)])
+    lines += _table("Progress and cost", [
+        _scalar("speed_m_per_s", "speed [m/s]", metrics), _scalar("body_lengths_per_s", "body lengths / s", metrics),
+        _scalar("cost_of_transport", "cost of transport", metrics), _scalar("fell", "fell", metrics),
+        _scalar("fall_time_s", "fall time [s]", metrics),
+        *[(f"{k} (episode term)", f"{sims['best'][0][k]:.4g}", f"{sims['initial'][0][k]:.4g}")
+          for k in ("forward", "power", "tracking", "eye_height")]])
     rel = run.folder.figures.relative_to(run.path)
 
     def img(name):
         return f"![{FIGURES[name][0]}]({rel}/{name})"
 
-    lines += ["", "## Training", "", img("gains_kp.png"), "", img("gains_kd.png"), "", img("phases.png"), "",
+    lines += ["## Training", "", img("gains_kp.png"), "", img("gains_kd.png"), "", img("phases.png"), "",
               img("objective.png"), "", "## Trained against untrained", "", img("roll_phase_portrait.png"), "",
               img("gait_diagram.png"), "", img("leg_force.png"), "", "Trained:", "", img("snapshots_trained.png"),
               "", "Untrained:", "", img("snapshots_untrained.png"), ""]
