@@ -125,7 +125,8 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
 
 def static_signature(cfg: Config) -> str:
     """The part of a config that fixes the program: everything outside `NUMERIC`, plus the
-    schedule's total length (the table's shape). Equal signatures can share one compiled run."""
+    schedule's total length (the table's shape) and whether the chains' start is spread. Equal
+    signatures can share one compiled run."""
     data = config.to_dict(cfg)
     for key in NUMERIC:
         *path, last = key.split(".")
@@ -133,6 +134,7 @@ def static_signature(cfg: Config) -> str:
         for part in path:
             node = node[part]
         node.pop(last)
+    data["init_spread_zero"] = cfg.anneal.init_spread == 0  # zero evaluates the start point once
     data["schedule_total"] = sum(getattr(cfg.schedule.stages, s).iterations for s in cfg.schedule.order)
     return json.dumps(data, sort_keys=True)
 

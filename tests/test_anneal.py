@@ -295,3 +295,167 @@ def test_static_strategy_and_vmapped_sweep():
     # a raw uint32 key is accepted too
     state = init(annealer, jax.random.PRNGKey(0), jnp.full(3, 0.5), jnp.zeros(4), params)
     assert jnp.issubdtype(state.key.dtype, jax.dtypes.prng_key)
+
+
+# --- a noisy objective ----------------------------------------------------------------------------
+
+N_NOISY, S_NOISE = 10, 0.02
+C_NOISY = 0.5 + 0.2 * jnp.sin(jnp.arange(N_NOISY))
+
+
+def noisy_sphere(x, keys):
+    """A sphere whose optimum each evaluation displaces by N(0, S_NOISE^2 I), like a rollout's random
+    initial state: the noise depends on the point, so common random numbers do not cancel it."""
+    shift = jax.vmap(lambda k: jax.random.normal(k, (N_NOISY,)))(keys) * S_NOISE
+    return jnp.sum((x - C_NOISY - shift) ** 2, -1)
+
+
+def true_value(x):  # its mean over the noise
+    return jnp.sum((x - C_NOISY) ** 2, -1) + N_NOISY * S_NOISE ** 2
+
+
+def noise_sd(x):  # its standard deviation over the noise at x
+    return jnp.sqrt(4 * S_NOISE ** 2 * jnp.sum((x - C_NOISY) ** 2, -1) + 2 * N_NOISY * S_NOISE ** 4)
+
+
+@jax.jit(static_argnums=(0, 1))
+def _noisy_run(paired, noisy, seed):
+    """700 iterations of 16 chains; `paired`: the current points re-evaluated under their proposals'
+    keys (the documented protocol), else compared with their stored costs. Returns the mean
+    acceptance, the population's best, its stored cost and its mean over 8 fresh keys."""
+    P, iters = 16, 700
+    annealer = Annealer(pop_size=P, num_dims=N_NOISY)
+    params = params_for(annealer, t0=0.01, cooling=0.995, sigma0=0.08)
+    key = jax.random.key(seed)
+    cost = noisy_sphere if noisy else (lambda x, keys: true_value(x))
+    x0 = jnp.full((P, N_NOISY), 0.5)
+    state = annealer.init(key, x0, cost(x0, jax.random.split(key, P)), params)
+
+    def step(state, it):
+        keys = jax.random.split(jax.random.fold_in(key, it), P)
+        state, x_new = annealer.ask(state, params)
+        if paired:
+            state = annealer.recost(state, cost(state.x, keys), state.best_f)
+        state = annealer.tell(state, x_new, cost(x_new, keys), params)
+        return state, jnp.mean(state.accepted)
+
+    state, acc = jax.lax.scan(step, state, jnp.arange(1, iters + 1))
+    best_x, best_f = Annealer.best(state)
+    fresh = noisy_sphere(jnp.broadcast_to(best_x, (8, N_NOISY)), jax.random.split(jax.random.fold_in(key, 10 ** 6), 8))
+    return jnp.mean(acc), best_x, best_f, jnp.mean(fresh)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_noisy_objective_paired_acceptance_and_honest_best(seed):
+    clean_acc = float(_noisy_run(True, False, seed)[0])
+    acc, best_x, _, fresh = _noisy_run(True, True, seed)
+    stored_acc, stored_x, stored_f, _ = _noisy_run(False, True, seed)
+    # Acceptance: with common random numbers it stays at its noise-free level (0.24-0.25 in both over
+    # seeds 0-2); against stored costs a lucky draw holds each chain and it falls to about 0.10.
+    assert float(acc) > 0.8 * clean_acc, (float(acc), clean_acc)
+    assert float(stored_acc) < 0.6 * clean_acc  # the failure the protocol removes is really there
+    # The reported best, re-evaluated on 8 fresh keys, is within one noise SD of its true value;
+    # its stored cost, the lowest of many draws, is not (about 2 SD low over seeds 0-2).
+    sd = float(noise_sd(best_x))
+    assert abs(float(fresh) - float(true_value(best_x))) < sd, (float(fresh), float(true_value(best_x)), sd)
+    assert float(true_value(stored_x)) - float(stored_f) > sd
+
+
+# --- the bounded tempering ladder, NaN-safe best --------------------------------------------------
+
+def test_tempering_ladder_is_bounded_at_any_population():
+    P, ratio, rungs = 4096, 1.5, 8
+    annealer = Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=ratio, rungs=rungs)
+    params = params_for(annealer, t0=1.0, cooling=0.995, reheat=3.0)
+    state = init(annealer, jax.random.key(15), jnp.full(3, 0.5), jnp.zeros(P), params)
+    T = np.asarray(state.temperature)
+    assert np.all(np.isfinite(T)) and T.max() == pytest.approx(ratio ** (rungs - 1), rel=1e-6)
+    np.testing.assert_allclose(T, ratio ** (np.arange(P) % rungs), rtol=1e-6)  # replicas of one ladder
+    for k in range(3):  # reheated at every tell: still finite, still the same ladder
+        state, x_new = ask(annealer, state, params)
+        state = tell(annealer, state, x_new, jax.random.normal(jax.random.key(k), (P,)), params, True)
+    T = np.asarray(state.temperature)
+    assert np.all(np.isfinite(T))
+    np.testing.assert_allclose(T / T[0], ratio ** (np.arange(P) % rungs), rtol=1e-5)
+    with pytest.raises(ValueError, match="finite"):
+        Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=1e6, rungs=8)
+
+
+def test_exchange_stays_inside_a_replica():
+    # rungs 2: replicas (0, 1), (2, 3). Odd iterations would pair (1, 2), across replicas: no exchange,
+    # although the hotter member 2 holds a far lower cost than member 1.
+    annealer = Annealer(pop_size=4, num_dims=2, mode="tempering", ladder_ratio=10.0, rungs=2)
+    params = params_for(annealer, t0=1.0, cooling=1.0)
+    x0 = jnp.stack([jnp.full(2, 0.1 * (i + 1)) for i in range(4)])
+    state = init(annealer, jax.random.key(16), x0, jnp.array([100.0, 100.0, 0.0, 100.0]), params)
+    np.testing.assert_allclose(np.asarray(state.temperature), [1.0, 10.0, 1.0, 10.0], rtol=1e-6)
+    for it, want in ((1, [100.0, 100.0, 0.0, 100.0]), (0, [100.0, 100.0, 0.0, 100.0])):
+        s, x_new = ask(annealer, state._replace(iteration=jnp.asarray(it, jnp.int32)), params)
+        np.testing.assert_array_equal(np.asarray(tell(annealer, s, x_new, jnp.full(4, jnp.inf), params).f), want)
+    # inside a replica it does exchange: member 3 (hot) holds the low cost at even iterations
+    state = state._replace(f=jnp.array([100.0, 0.0, 100.0, 0.0]))
+    s, x_new = ask(annealer, state, params)
+    np.testing.assert_array_equal(np.asarray(tell(annealer, s, x_new, jnp.full(4, jnp.inf), params).f),
+                                  [0.0, 100.0, 0.0, 100.0])
+
+
+def test_population_best_skips_nan():
+    annealer = Annealer(pop_size=4, num_dims=2)
+    params = annealer.default_params()
+    state = init(annealer, jax.random.key(17), jax.random.uniform(jax.random.key(18), (4, 2)),
+                 jnp.array([jnp.nan, 2.0, 1.0, jnp.nan]), params)
+    x, f = jax.jit(Annealer.best)(state)
+    assert float(f) == 1.0
+    np.testing.assert_array_equal(np.asarray(x), np.asarray(state.best_x[2]))
+    x, f = jax.jit(Annealer.best)(state._replace(best_f=jnp.full(4, jnp.nan)))
+    assert np.isnan(float(f)) and int(Annealer.best_index(jnp.full(4, jnp.nan))) == 0
+
+
+# --- the develop program on a noisy objective -------------------------------------------------------
+
+def _fake_rollout(space):
+    """make_rollout's stand-in: tracking = a sphere in the unit box whose optimum each rollout key
+    displaces (the initial-state noise), every other term 0."""
+    from mjx_infant.control.rollout import Result, Terms
+
+    def make(infant, sp, episode, worlds=1):
+        def rollout(p, key, g):
+            x = sp.to_unit(p)
+            c = 0.5 + 0.2 * jnp.sin(jnp.arange(x.shape[-1]))
+            d = jnp.sum((x - c - S_NOISE * jax.random.normal(key, x.shape)) ** 2)
+            zero = jnp.zeros((), jnp.float32)
+            return Result(Terms(tracking=d, forward=zero, distance=zero, power=zero, eye_height=zero,
+                                fell=jnp.zeros((), bool), fall_time=zero, nonfinite=jnp.zeros((), bool),
+                                nonfinite_time=zero), None)
+        return rollout
+    return make
+
+
+@pytest.mark.parametrize("noise", ["paired", "stored"])
+def test_develop_program_on_a_noisy_objective(infant, monkeypatch, noise):
+    from mjx_infant import experiment
+    from mjx_infant.optim import develop
+
+    cfg = experiment.load(None, [f"anneal.noise={noise}", "anneal.population=16", "anneal.init_spread=0",
+                                 "anneal.t0=0.002", "anneal.cooling=0.995", "anneal.best_evals=8",
+                                 "schedule.order=[efficient]", "schedule.stages.efficient.iterations=400"])
+    monkeypatch.setattr(develop.rollout, "make_rollout", _fake_rollout(experiment.space(cfg)))
+    dev = experiment.make_run(cfg, infant, chunk=400)
+    kn = experiment.knobs(cfg, dev.space)
+    state = jax.jit(dev.init)(kn)
+    assert np.unique(np.asarray(state.f)).size == 1  # the start point's cost: one draw for every chain
+    state, m = jax.jit(dev.chunk)(state, kn)
+    acc = float(np.mean(np.asarray(m["acceptance"])))
+    x = jnp.asarray(m["best_x"][-1])
+    c = 0.5 + 0.2 * jnp.sin(jnp.arange(x.size))
+    alpha = float(m["alpha"][-1]) / cfg.objective.tracking_ref  # U = alpha tracking / tracking_ref here
+    true = alpha * float(jnp.sum((x - c) ** 2) + x.size * S_NOISE ** 2)
+    sd = alpha * float(jnp.sqrt(4 * S_NOISE ** 2 * jnp.sum((x - c) ** 2) + 2 * x.size * S_NOISE ** 4))
+    # the re-evaluated best is honest in either mode: within one noise SD of the truth, and so is its spread
+    assert abs(float(m["best_U_mean"][-1]) - true) < sd, (float(m["best_U_mean"][-1]), true, sd)
+    assert 0.3 * sd < float(m["best_U_std"][-1]) < 3 * sd
+    if noise == "paired":
+        assert acc > 0.2, acc  # the step size adapts at its target acceptance (0.3)
+    else:
+        assert acc < 0.15, acc  # a lucky stored draw holds each chain
+        assert true - float(m["best_U"][-1]) > sd  # and the stored best is biased low

@@ -56,6 +56,7 @@ class Checkpointing:
                 row = run_rows[-1]
                 summary = {"iterations_done": c.iteration, "iterations_total": c.total,
                            "finished": c.iteration >= c.total, "wall_seconds": c.wall, "best_U": row["best_U"],
+                           "best_U_mean": row["best_U_mean"], "best_U_std": row["best_U_std"],
                            "best_chain": row["best_chain"], "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
                            "best_params": row["best_params"], "stages": list(order)}
                 folder.write_results(summary, row["best_params"])

@@ -43,21 +43,42 @@ Modes (`Annealer.mode`):
   reheated) together, and one step size adapted on the population's mean acceptance (a P times
   less noisy estimate than one chain's flag). Each walker still tests proposals against its own
   current cost. The arrays stay (P,), with equal entries.
-- "tempering": parallel tempering (replica exchange). Member i runs at T * ladder_ratio**i, so
-  member 0 is the coldest when ladder_ratio > 1; the base temperature T cools (never below t_min)
-  and the ladder follows it. Step sizes adapt per rung. After each Metropolis step, neighbouring
-  rungs (i, i+1) propose to exchange states, pairs starting at even i on even iterations and at
-  odd i on odd ones, accepted with probability min(1, exp((f_i - f_j) (1/T_i - 1/T_j))), which
-  keeps every rung's Boltzmann distribution. States (x and f) move; temperatures stay with the
-  rungs. `best_x`/`best_f` are kept per rung and updated after the exchange, so best_f <= f
+- "tempering": parallel tempering (replica exchange) on a bounded ladder. The population is
+  split into replicas of `rungs` consecutive members; member i sits on rung r = i mod rungs and
+  runs at T * ladder_ratio**r, so each replica spans T to T * ladder_ratio**(rungs - 1) whatever
+  the population size (a ladder over all P members would overflow float32 from a few hundred
+  members on). The base temperature T cools (never below t_min) and the ladder follows it. Step
+  sizes adapt per member. After each Metropolis step, neighbouring rungs (r, r+1) of the same
+  replica propose to exchange states, pairs starting at even members on even iterations and at
+  odd ones on odd iterations, accepted with probability min(1, exp((f_i - f_j) (1/T_i - 1/T_j))),
+  which keeps every rung's Boltzmann distribution. States (x and f) move; temperatures stay with
+  the rungs. `best_x`/`best_f` are kept per member and updated after the exchange, so best_f <= f
   after every tell, and the population's best (`Annealer.best`) is unaffected by the exchange.
 
 When the objective's weights change between stages, `recost` replaces the current (and best)
 costs with ones the caller recomputes from stored terms, so the next Metropolis test compares
 proposals with costs on the new scale.
+
+A noisy objective (every evaluation draws its own noise, e.g. a rollout's random initial state)
+needs one more step, because a Metropolis test against the *stored* cost of the current point
+compares a fresh draw with a draw that survived selection: a lucky draw holds the chain (acceptance
+collapses) and the stored best is biased low. The noise-aware protocol is common random numbers:
+at every iteration the caller evaluates the current points and their proposals under the same
+noise (member i's key of that iteration for both) and `recost`s the current costs with the fresh
+values before `tell`, so each test compares two points under one draw of the noise. It costs a
+second evaluation per member and iteration:
+
+    state, x_new = annealer.ask(state, params, mask)
+    keys = split(fold_in(key, iteration), P)
+    state = annealer.recost(state, cost(state.x, keys), state.best_f)
+    state = annealer.tell(state, x_new, cost(x_new, keys), params)
+
+`best_f` is then still one draw per point, so the population's best (`Annealer.best`) should be
+reported with its cost re-evaluated on fresh keys (the develop program does, every iteration).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -127,7 +148,8 @@ class Annealer:
     pop_size: int
     num_dims: int
     mode: str = "chains"
-    ladder_ratio: float = 1.5  # "tempering": member i runs at T * ladder_ratio**i
+    ladder_ratio: float = 1.5  # "tempering": rung r runs at T * ladder_ratio**r
+    rungs: int = 8  # "tempering": rungs per replica of the ladder
     accept_decay: float = 0.95  # EMA factor of `accept_rate` (a window of about 20 iterations)
 
     def __post_init__(self):
@@ -137,6 +159,9 @@ class Annealer:
             raise ValueError(f"pop_size and num_dims must be >= 1, got {self.pop_size}, {self.num_dims}")
         if not self.ladder_ratio > 0:
             raise ValueError(f"ladder_ratio must be > 0, got {self.ladder_ratio}")
+        if self.rungs < 1 or not (self.rungs - 1) * math.log(self.ladder_ratio) < math.log(jnp.finfo(jnp.float32).max):
+            raise ValueError(f"ladder_ratio**(rungs - 1) must be finite in float32 with rungs >= 1, "
+                             f"got {self.ladder_ratio}**({self.rungs} - 1)")
         if not 0.0 <= self.accept_decay < 1.0:
             raise ValueError(f"accept_decay must be in [0, 1), got {self.accept_decay}")
 
@@ -150,10 +175,10 @@ class Annealer:
     # --- temperatures -------------------------------------------------------------------------
 
     def _ladder(self, dtype) -> jax.Array:
-        """(P,) rung factors: ladder_ratio**i in "tempering", ones otherwise."""
+        """(P,) rung factors: ladder_ratio**(i mod rungs) in "tempering", ones otherwise."""
         if self.mode != "tempering":
             return jnp.ones(self.pop_size, dtype)
-        return jnp.asarray(self.ladder_ratio, dtype) ** jnp.arange(self.pop_size, dtype=dtype)
+        return jnp.asarray(self.ladder_ratio, dtype) ** jnp.mod(jnp.arange(self.pop_size), self.rungs).astype(dtype)
 
     def _cool(self, temperature, params: SAParams, reheat) -> jax.Array:
         reheat = jnp.broadcast_to(jnp.asarray(reheat, bool), (self.pop_size,))
@@ -245,14 +270,14 @@ class Annealer:
                        iteration=state.iteration + 1, key=key, aux=aux, best_aux=best_aux)
 
     def _exchange(self, key, f, temperature, iteration):
-        """(swap, partner) of the replica exchange between neighbouring rungs; pairs start at
-        even/odd i by iteration parity."""
+        """(swap, partner) of the replica exchange between neighbouring rungs of one replica;
+        pairs start at even/odd i by iteration parity."""
         P = self.pop_size
         i = jnp.arange(P)
         parity = jnp.mod(iteration, 2)
         lower = jnp.mod(i - parity, 2) == 0  # i is the lower member of its pair
         partner = jnp.where(lower, i + 1, i - 1)
-        valid = (partner >= 0) & (partner < P)
+        valid = (partner >= 0) & (partner < P) & (partner // self.rungs == i // self.rungs)
         partner = jnp.clip(partner, 0, P - 1)
         lo = jnp.minimum(i, partner)  # one uniform per pair, drawn at its lower member
         hi = jnp.maximum(i, partner)
@@ -278,6 +303,13 @@ class Annealer:
 
     @staticmethod
     def best(state: SAState) -> tuple[jax.Array, jax.Array]:
-        """The population's best point (n,) and its cost ()."""
-        i = jnp.argmin(state.best_f)
+        """The population's best point (n,) and its cost (). NaN costs never win (a member whose
+        best is NaN is passed over); only an all-NaN population gives member 0 and NaN."""
+        i = Annealer.best_index(state.best_f)
         return state.best_x[i], state.best_f[i]
+
+    @staticmethod
+    def best_index(best_f: ArrayLike) -> jax.Array:
+        """The index of the lowest non-NaN cost (0 when all are NaN)."""
+        best_f = jnp.asarray(best_f)
+        return jnp.argmin(jnp.where(jnp.isnan(best_f), jnp.inf, best_f))

@@ -16,9 +16,20 @@ the annealer's `aux`, which travels with the points through acceptance and repli
 every iteration both costs are recomputed from the stored terms under that iteration's weights
 (`Annealer.recost`) before the Metropolis test, so a change of alpha/beta between stages never
 compares costs measured under two objectives.
+
+The objective is noisy: every rollout starts from its own random initial state (the rollout key;
+`evaluate_at` folds the iteration into the run's key and splits one key per member). With
+`anneal.noise: paired` (the default) the current points are re-evaluated at every iteration under
+the same keys as their proposals (common random numbers, see `anneal`), so each Metropolis test
+compares two points under one draw of the noise: 2 rollouts per member and iteration. With
+`stored` the current cost is the stored one (1 rollout per member and iteration), which a lucky
+draw holds. Either way, the population's best point is re-evaluated every iteration on
+`anneal.best_evals` fresh keys, and its mean and standard deviation are logged beside the stored
+(single-draw, biased low) `best_U`.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
@@ -50,12 +61,19 @@ class AnnealConfig:
     adapt_rate: float = param(0.05, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
     reheat: float = param(3.0, lo=1.0, doc="temperature factor at each stage change (1: none)")
     ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
+    rungs: int = param(8, lo=1, doc="tempering: rungs per replica (the ladder spans ladder_ratio**(rungs-1))")
+    noise: str = param("paired", choices=("paired", "stored"),
+                       doc="paired: re-evaluate the current points under their proposals' keys; stored: not")
+    best_evals: int = param(4, lo=2, doc="fresh rollouts of the population's best at every iteration")
     initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
     init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords)")
 
     def check(self):
         if not self.sigma_min <= self.sigma0 <= self.sigma_max:
             raise ConfigError(f"sigma0 {self.sigma0} must lie in [sigma_min {self.sigma_min}, sigma_max {self.sigma_max}]")
+        if not (self.rungs - 1) * math.log(self.ladder_ratio) < math.log(1e30):
+            raise ConfigError(f"anneal.ladder_ratio {self.ladder_ratio} ** (anneal.rungs {self.rungs} - 1) must stay "
+                              "below 1e30, so that no temperature overflows float32")
 
 
 class DevelopKnobs(NamedTuple):
@@ -93,18 +111,22 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
              chunk_size: int, runs: int = 1) -> Development:
     """The pure programs of one developmental run; its numbers come in as `DevelopKnobs`. `runs`:
     how many runs the caller stacks on a leading axis (a sweep group), for the backend's buffers."""
-    run_one = rollout.make_rollout(infant, space, episode, worlds=a.population * runs)
-    # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types, so the
-    # rollout is traced (and batched) once.
-    evaluate = jax.jit(jax.vmap(run_one, in_axes=(0, 0, None)))
-    annealer = anneal.Annealer(pop_size=a.population, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio)
+    P, K, paired = a.population, a.best_evals, a.noise == "paired"
+    run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), K) * runs)
+    # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
+    # jit traces the rollout once for every batch size (P or 2P members, the best's K re-evaluations).
+    evaluate = jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None)))
+    annealer = anneal.Annealer(pop_size=P, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio,
+                               rungs=a.rungs)
     steps = int(round(episode.seconds / (infant.model.opt.timestep * episode.control_substeps)))
     steps *= episode.control_substeps
 
-    def evaluate_at(x, it, key, point, kn: DevelopKnobs):
+    def keys_at(key, it, count):  # one rollout key per member: the initial-state noise of iteration `it`
+        return jax.random.split(jax.random.fold_in(key, it), count)
+
+    def evaluate_at(x, keys, point, kn: DevelopKnobs):
         g = kn.control._replace(reflex_extensor=kn.control.reflex_extensor * point.reflex,
                                 reflex_flexor=kn.control.reflex_flexor * point.reflex)
-        keys = jax.random.split(jax.random.fold_in(key, it), a.population)
         return evaluate(jax.vmap(space.from_unit)(x), keys, g).terms
 
     def weights_at(point, kn: DevelopKnobs):
@@ -112,40 +134,57 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
 
     def init(kn: DevelopKnobs):
         k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
-        x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (a.population, space.size)))
         point = schedule.lookup(kn.schedule, 0)
-        terms = evaluate_at(x, 0, k_eval, point, kn)
+        if a.init_spread > 0:  # static (experiment.static_signature): spread or not is a program's structure
+            x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (P, space.size)))
+            terms = evaluate_at(x, keys_at(k_eval, 0, P), point, kn)
+        else:  # every chain starts at x0: one draw of its cost serves all (not P copies of one point)
+            x = jnp.broadcast_to(kn.x0, (P, space.size))
+            # K rollouts: the batch size of the best's re-evaluation in `chunk`, so no third batch size to compile
+            terms = evaluate_at(jnp.broadcast_to(kn.x0, (K, space.size)), keys_at(k_eval, 0, K), point, kn)
+            terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), terms)
         f = objective.cost(terms, weights_at(point, kn), kn.scales)
         return annealer.init(k_sa, x, f, kn.sa, aux0=terms)
 
     def chunk(state: anneal.SAState, kn: DevelopKnobs):
         rollout_key = jax.random.fold_in(kn.key, 1)  # initial-state noise: fold_in(iteration)
+        check_key = jax.random.fold_in(kn.key, 2)  # the best point's re-evaluations, independent of the search
 
         def step(state: anneal.SAState, _):
             it = state.iteration
             point = schedule.lookup(kn.schedule, it)
             wt = weights_at(point, kn)
+            state, proposals = annealer.ask(state, kn.sa, point.mask)
+            keys = keys_at(rollout_key, it, P)
+            if paired:  # the current points and their proposals under the same keys, in one batch
+                both = evaluate_at(jnp.concatenate([state.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
+                state = state._replace(aux=jax.tree.map(lambda t: t[:P], both))
+                terms = jax.tree.map(lambda t: t[P:], both)
+            else:
+                terms = evaluate_at(proposals, keys, point, kn)
             state = annealer.recost(state, objective.cost(state.aux, wt, kn.scales),
                                     objective.cost(state.best_aux, wt, kn.scales))
-            state, proposals = annealer.ask(state, kn.sa, point.mask)
-            terms = evaluate_at(proposals, it, rollout_key, point, kn)
             f_new = objective.cost(terms, wt, kn.scales)
             state = annealer.tell(state, proposals, f_new, kn.sa, reheat=point.stage_start & (kn.sa.reheat > 1.0),
                                   aux_new=terms)
-            return state, _metrics(it, point, wt, state, f_new, terms)
+            x_best, _ = annealer.best(state)
+            check = evaluate_at(jnp.broadcast_to(x_best, (K, space.size)), keys_at(check_key, it, K), point, kn)
+            return state, _metrics(it, point, wt, state, f_new, terms, objective.cost(check, wt, kn.scales))
 
         return jax.lax.scan(step, state, None, length=chunk_size)
 
     return Development(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps)
 
 
-def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms):
-    best = jnp.argmin(sa.best_f)
+def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms, f_check):
+    best = anneal.Annealer.best_index(sa.best_f)
     out = {
         "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye,
         "temperature": jnp.mean(sa.temperature), "sigma": jnp.mean(sa.sigma),
         "acceptance": jnp.mean(sa.accepted.astype(jnp.float32)),
         "best_U": sa.best_f[best], "best_x": sa.best_x[best], "best_chain": best,
+        # the best point's U on fresh keys: unbiased, unlike best_U (the lowest of many noisy draws)
+        "best_U_mean": jnp.mean(f_check), "best_U_std": jnp.std(f_check, ddof=1),
         "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
         "current_U_mean": jnp.mean(sa.f),
     }
