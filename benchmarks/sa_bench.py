@@ -44,7 +44,7 @@ def measure(config: str, overrides: list[str], population: int, chunk: int, repe
         per_iter = min(times) / chunk
         return {"devices": len(mesh.devices.flat), "population": population, "episode_s": cfg.episode.seconds, "init_s": t_init,
                 "first_chunk_s": t_first, "s_per_iteration": per_iter,
-                "steps_per_s": population * run.steps_per_rollout / per_iter}
+                "steps_per_s": run.rollouts_per_iteration * run.steps_per_rollout / per_iter}
 
 
 def main() -> None:

@@ -1,5 +1,5 @@
-"""What cheaper solver settings (larger timesteps, the Warp backend) change in the objective's terms,
-over many parameter sets.
+"""What cheaper solver settings (larger timesteps, the Warp backend, the MuJoCo C engine) change in
+the objective's terms, over many parameter sets.
 
     python benchmarks/solver_fidelity.py [--config configs/paper.yaml] [--set KEY=VALUE ...] [--sets 32]
         [--initial PARAMS.json --spread 0.05] [--only TEXT] [--out FILE]
@@ -12,7 +12,8 @@ for the config's episode under the reference (the config with `--set`) and under
 (median and largest absolute change, as a share of the reference's standard deviation over the
 sets) and how many sets change their fall verdict. The first row, the floor, is the reference
 with the initial joint velocities scaled by 1 + 1e-4: what chaos alone changes, against which a
-solver's change is small or not.
+solver's change is small or not. Against MJX's JAX backend, pass `--set sim.impl=jax` (the
+default, `auto`, is the C engine on a CPU host).
 """
 from __future__ import annotations
 
@@ -38,6 +39,8 @@ VARIANTS = {
     "timestep 0.004 (750 steps in 3 s)": ["sim.timestep=0.004"],
     # Another implementation of the same model: MuJoCo Warp (needs warp-lang; runs on CPU too).
     "MJX Warp backend": ["sim.impl=warp"],
+    # The same rollout with the physics in MuJoCo C (float64, its own solver loop) through mujoco.batch.
+    "MuJoCo C engine": ["sim.impl=c"],
 }
 
 

@@ -25,4 +25,4 @@ sim:
   timestep: 0.002
   solver_iterations: 4
   ls_iterations: 4
-  impl: jax          # MJX backend; warp (pip install -e ".[warp]") runs MuJoCo Warp's kernels
+  impl: auto         # c (MuJoCo C) without an accelerator, else jax (MJX); warp (pip install -e ".[warp]") runs MuJoCo Warp's kernels

@@ -56,11 +56,13 @@ def cmd_model(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from mjx_infant import experiment
+    from mjx_infant import config, experiment
     from mjx_infant.jobs import bench
 
     cfg = experiment.load(args.config, args.overrides)
-    inf = experiment.build(cfg)
+    # The MJX rows run the config's MJX backend (jax where it names auto or c); the C rows MuJoCo C.
+    mjx_impl = cfg.sim.impl if cfg.sim.impl in ("jax", "warp") else "jax"
+    inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl=mjx_impl)))
     print(f"machine: {bench.machine()}", flush=True)
     rows = []
     for b in args.batch:
@@ -73,6 +75,10 @@ def cmd_bench(args) -> int:
         threads = args.c_threads if args.c_threads > 0 else os.cpu_count()
         for b in args.c_batch or args.batch:
             rows.append(bench.bench_c(inf, b, args.steps, threads, args.repeats))
+            print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
+        c_inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl="c")))
+        for b in args.closed_loop or []:  # the C engine's thread pool takes every core
+            rows.append(bench.bench_rollout(c_inf, cfg, b, args.steps, args.repeats))
             print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
     text = bench.report(rows, "mjx-infant bench " + shlex.join(sys.argv[2:]), inf)
     print("\n" + text)
@@ -93,7 +99,7 @@ def cmd_simulate(args) -> int:
     from mjx_infant.model.body import JOINT_NAMES, LIMBS
 
     overrides = list(args.overrides) + ([f"episode.seconds={args.seconds}"] if args.seconds is not None else [])
-    cfg = experiment.load(args.config, overrides)
+    cfg = experiment.resolve(experiment.load(args.config, overrides))  # terms.json's config names the engine
     space = experiment.space(cfg)
     p = space.load(args.params) if args.params else space.from_unit(jax.numpy.full(space.size, 0.5))
     out = runfolder.SimFolder(args.out)
@@ -203,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--c-threads", type=int, default=-1, help="MuJoCo C threads (-1: all cores, 0: skip C)")
     p.add_argument("--c-batch", type=int, nargs="+", default=None, help="batch sizes for C (default: --batch)")
     p.add_argument("--closed-loop", type=int, nargs="+", default=None, metavar="BATCH",
-                   help="also time closed-loop rollouts (CPG, IK, PD, reflex, MJX) at these population sizes")
+                   help="also time closed-loop rollouts (CPG, IK, PD, reflex, physics) at these population "
+                        "sizes, on MJX and (unless --c-threads 0) on the MuJoCo C engine")
     p.add_argument("--append", default=None, metavar="FILE", help="append the markdown report to FILE")
     p.set_defaults(func=cmd_bench)
 

@@ -92,6 +92,11 @@ def check(cfg: Config, source: str) -> None:
         raise ConfigError(f"'anneal.initial' in {source}: {cfg.anneal.initial} does not exist")
 
 
+def resolve(cfg: Config) -> Config:
+    """`cfg` with the engine `sim.impl=auto` picks on this host."""
+    return config.replace(cfg, sim=infant.resolve(cfg.sim))
+
+
 def build(cfg: Config = Config()) -> infant.Infant:
     return infant.build(cfg.body, cfg.posture, cfg.floor, cfg.sim)
 

@@ -9,5 +9,6 @@ import mjx_infant  # noqa: E402
 
 @pytest.fixture(scope="session")
 def infant():
-    """The default infant, built once per session (building compiles the model twice)."""
-    return mjx_infant.build()
+    """The default infant on MJX's JAX backend (the tests of MJX physics and of touch from its
+    contact slots), built once per session (building compiles the model twice)."""
+    return mjx_infant.build(mjx_infant.load(None, ["sim.impl=jax"]))

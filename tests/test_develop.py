@@ -1,4 +1,5 @@
-"""The develop job end to end: resume equality (three ways), metrics continuity, refusals."""
+"""The develop job end to end, on both engines (MuJoCo C and MJX's JAX backend): resume equality
+(three ways), metrics continuity, refusals."""
 import json
 import os
 import signal
@@ -7,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import jax
 import pytest
 
 from mjx_infant import ConfigError, cli
@@ -23,14 +25,19 @@ def cache(tmp_path_factory):
     return str(tmp_path_factory.mktemp("jax-cache"))
 
 
-def _cmd(*args, cache):
-    sets = [a for s in TINY + [f"run.compile_cache={cache}"] for a in ("--set", s)]
+@pytest.fixture(scope="module", params=["c", "jax"])
+def engine(request):
+    return request.param
+
+
+def _cmd(*args, cache, engine="auto"):
+    sets = [a for s in TINY + [f"run.compile_cache={cache}", f"sim.impl={engine}"] for a in ("--set", s)]
     return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *( [str(ROOT / "configs/quick.yaml")] + sets
             if args[0] == "develop" else []), *args[1:]]
 
 
-def _run(*args, cache, check=True):
-    out = subprocess.run(_cmd(*args, cache=cache), cwd=ROOT, capture_output=True, text=True, timeout=600)
+def _run(*args, cache, engine="auto", check=True):
+    out = subprocess.run(_cmd(*args, cache=cache, engine=engine), cwd=ROOT, capture_output=True, text=True, timeout=600)
     if check and out.returncode != 0:
         raise AssertionError(f"{args} exited {out.returncode}:\n{out.stderr[-3000:]}")
     return out
@@ -52,13 +59,13 @@ def _same(a, b):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory, cache):
+def reference(tmp_path_factory, cache, engine):
     run = tmp_path_factory.mktemp("ref") / "run"
-    _run("develop", "--run-dir", str(run), cache=cache)
+    _run("develop", "--run-dir", str(run), cache=cache, engine=engine)
     return run
 
 
-def test_uninterrupted_run_folder(reference):
+def test_uninterrupted_run_folder(reference, engine):
     summary, metrics = _results(reference)
     assert summary["finished"] and summary["iterations_done"] == 8
     assert [m["stage_name"] for m in metrics] == ["tones"] * 2 + ["primitive"] * 2 + ["efficient"] * 2 + ["bipedal"] * 2
@@ -69,20 +76,21 @@ def test_uninterrupted_run_folder(reference):
     assert cli.main(["simulate", "--params", str(params), "--seconds", "0.2", "--out", str(reference / "sim")]) == 0
     for name in ("config.yaml", "checkpoints"):
         assert (reference / name).exists()
+    assert f"impl: {engine}" in (reference / "config.yaml").read_text()
 
 
-def test_resume_at_chunk_boundary(reference, tmp_path, cache):
+def test_resume_at_chunk_boundary(reference, tmp_path, cache, engine):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache)
+    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache, engine=engine)
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
     _run("resume", str(run), cache=cache)
     _same(reference, run)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
-def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, sig):
+def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, engine, sig):
     run = tmp_path / "run"
-    proc = subprocess.Popen(_cmd("develop", "--run-dir", str(run), cache=cache), cwd=ROOT,
+    proc = subprocess.Popen(_cmd("develop", "--run-dir", str(run), cache=cache, engine=engine), cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     metrics = run / "metrics.jsonl"
     deadline = time.time() + 300
@@ -119,9 +127,9 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
     assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())
 
 
-def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache):
+def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache, engine):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache)
+    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache, engine=engine)
     steps = sorted(int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit())
     assert steps[-1] == 6
     for f in (run / "checkpoints" / "6").rglob("*"):
@@ -138,6 +146,8 @@ def test_quick_config_end_to_end(tmp_path, cache):
            "--set", f"run.compile_cache={cache}"]
     subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, timeout=900)
     summary, metrics = _results(run)
+    # The README's main job runs the fastest engine here, and its run folder names it for resume.
+    assert f"impl: {'c' if jax.default_backend() == 'cpu' else 'jax'}" in (run / "config.yaml").read_text()
     assert summary["finished"] and summary["iterations_done"] == 20 and len(metrics) == 20
     assert all(map(lambda m: m["best_U"] == m["best_U"], metrics))  # no NaN anywhere in the log
     assert summary["best_terms"]["forward"] > 0.0  # started from a crawling set: it still crawls

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from mjx_infant import ConfigError
-from mjx_infant.control import params, tones
-from mjx_infant.model import body
+from mjx_infant.control import params
+from mjx_infant.model import body, engine
 
 
 @pytest.mark.parametrize("share, groups", [(True, 14), (False, 25)])
@@ -72,4 +72,10 @@ def test_group_masks_select_their_joints():
 def test_pd_law_and_saturation():
     kp, kd, lim = jnp.array([10.0, 10.0, 10.0]), jnp.array([1.0, 1.0, 1.0]), jnp.array([2.0, 2.0, 2.0])
     target, q, qd = jnp.array([0.1, 1.0, -1.0]), jnp.zeros(3), jnp.array([0.5, 0.0, 0.0])
-    np.testing.assert_allclose(tones.pd(kp, kd, target, q, qd, lim), [10 * 0.1 - 0.5, 2.0, -2.0])
+    zero = jnp.zeros(3)
+    np.testing.assert_allclose(engine.pd_torque(kp, kd, target, q, qd, zero, lim), [10 * 0.1 - 0.5, 2.0, -2.0])
+    # The reflex torque adds to the saturated tone and is saturated again, on either engine's arrays.
+    extra = jnp.array([3.0, -1.0, -1.0])
+    for xp in (jnp, np):
+        args = [xp.asarray(a) for a in (kp, kd, target, q, qd, extra, lim)]
+        np.testing.assert_allclose(engine.pd_torque(*args, xp=xp), [2.0, 1.0, -2.0], rtol=1e-6)

@@ -4,6 +4,7 @@ import json
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import mjx_infant
 from mjx_infant import cli, experiment
@@ -25,8 +26,9 @@ def _stack(*ps):
     return jax.tree.map(lambda *x: jnp.stack(x), *ps)
 
 
-def test_vmap_equals_single_runs():
-    sp, run = _build(0.4)
+@pytest.mark.parametrize("engine", ["c", "jax"])
+def test_vmap_equals_single_runs(engine):
+    sp, run = _build(0.4, f"sim.impl={engine}")
     u = jax.random.uniform(jax.random.key(1), (8, sp.size), minval=0.2, maxval=0.8)
     batch = jax.vmap(sp.from_unit)(u)
     keys = jax.random.split(jax.random.key(2), 8)
@@ -55,8 +57,9 @@ def test_default_line_search_changes_nothing_against_twice_as_many():
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=name)
 
 
-def test_diagonal_crawls_and_bad_sets_do_not():
-    sp, run = _build(5.0)
+@pytest.mark.parametrize("engine", ["c", "jax"])
+def test_diagonal_crawls_and_bad_sets_do_not(engine):
+    sp, run = _build(5.0, f"sim.impl={engine}")
     good = sp.load(ROOT / "configs" / "params" / "diagonal.json")
     g = len(sp.groups)
     # All limbs in phase and every joint as stiff as the bounds allow, barely damped.

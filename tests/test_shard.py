@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).parents[1]
-TINY = ["anneal.population=4", "episode.seconds=0.3", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"] + [
+# MJX's JAX backend: the C engine runs in one process only (it refuses --distributed).
+TINY = ["anneal.population=4", "episode.seconds=0.3", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1",
+        "sim.impl=jax"] + [
     f"schedule.stages.{s}.iterations=2" for s in ("tones", "primitive", "efficient", "bipedal")]
 
 
@@ -66,6 +68,18 @@ def test_four_devices_match_one(one_device, tmp_path, cache):
     run = tmp_path / "run"
     _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 4, cache)
     _close(one_device, run)
+
+
+def test_c_engine_on_two_devices_matches_one(tmp_path, cache):
+    """The C engine's callback under a sharded population (XLA calls it per shard)."""
+    runs = [tmp_path / "one", tmp_path / "two"]
+    for run, devices in zip(runs, (1, 2)):
+        cmd, env = _cmd(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], devices, cache)
+        out = subprocess.run([*cmd, "--set", "sim.impl=c"], cwd=ROOT, env=env, capture_output=True, text=True,
+                             timeout=600)  # the last --set wins
+        assert out.returncode == 0, out.stderr[-3000:]
+    assert "impl: c" in (runs[0] / "config.yaml").read_text()
+    _close(*runs)
 
 
 def test_two_processes_write_a_checkpoint_that_one_process_resumes(one_device, tmp_path, cache):

@@ -1,8 +1,9 @@
-"""One closed-loop episode: CPG + tones + reflex + MJX physics, as a pure function of the params.
+"""One closed-loop episode: CPG + tones + reflex + physics, as a pure function of the params.
 
 `make_rollout(infant, space, episode, knobs)` returns `rollout(params, key, knobs) -> Result`, a
-`lax.scan` over control steps with `control_substeps` physics steps inside (the PD law runs at the
-physics rate against targets held over the control step). `jax.jit(jax.vmap(rollout))` evaluates a
+`lax.scan` over control steps, each running `control_substeps` physics steps in the engine
+(`model.engine`: MJX, or MuJoCo C; the PD law runs at the physics rate against targets held over
+the control step). `jax.jit(jax.vmap(rollout))` evaluates a
 population. Its matmuls are traced at full float32 precision: TF32 on GPUs changes the dynamics
 enough to break CPU/GPU comparisons.
 
@@ -27,13 +28,12 @@ from typing import Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
-from mujoco import mjx
 
 from mjx_infant.config import param
 from mjx_infant.control import cpg, targets, tones
 from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.params import Params, Space
-from mjx_infant.model import touch
+from mjx_infant.model import engine
 from mjx_infant.model.infant import Infant
 
 
@@ -84,25 +84,16 @@ class Result(NamedTuple):
     traces: Traces | None
 
 
-def _roll(d: mjx.Data, body_id: int) -> jax.Array:
-    r = d.xmat[body_id]
-    return jnp.arctan2(r[2, 1], r[2, 2])
-
-
 def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: bool = False,
                  worlds: int = 1) -> Callable:
     """Builds the pure `rollout(params, key, knobs)`. `worlds`: the most rollouts one batched call
-    runs (the Warp backend sizes its shared contact pool from it; the JAX backend ignores it)."""
-    m, mx, idx = infant.model, infant.mjx_model, infant.idx
-    dt = float(m.opt.timestep)
+    runs (the Warp backend sizes its shared contact pool from it; the others ignore it)."""
+    dt = float(infant.model.opt.timestep)
     dt_ctrl = dt * episode.control_substeps
     n_ctrl = max(1, int(round(episode.seconds / dt_ctrl)))
     tmap = targets.make_targets(infant.body, infant.posture)
-    limit = jnp.asarray(m.actuator_ctrlrange[:, 1], jnp.float32)
-    qidx, didx, tips = idx.qpos, idx.dof, idx.tips
-    upper = m.body("upper_body").id
-    eyes = idx.eyes_site
-    d_init = infant.crawl_data(worlds)
+    qidx, didx, tips = infant.idx.qpos, infant.idx.dof, infant.idx.tips
+    eng = engine.make(infant, episode.control_substeps, worlds)
 
     def rollout(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
         with jax.default_matmul_precision("highest"):
@@ -111,58 +102,44 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
     def _episode(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
         kp, kd = space.joint_gains(p)
         kp, kd = kp * g.stiffness, kd * g.stiffness
-        qvel = d_init.qvel.at[didx].add(episode.init_noise * jax.random.normal(key, (len(didx),)))
-        d0 = d_init.replace(qvel=qvel)
-        x0 = d0.qpos[0]
+        d0 = eng.init(episode.init_noise * jax.random.normal(key, (len(didx),)))
+        x0 = eng.observe(d0).qpos[0]
         c0 = cpg.init(p.gamma, p.gamma_b, g.duty)
         zero = jnp.zeros((), jnp.float32)
         acc0 = Terms(tracking=zero, forward=zero, distance=zero, power=zero, eye_height=zero,
                      fell=jnp.bool_(False), fall_time=jnp.float32(episode.seconds), nonfinite=jnp.bool_(False),
                      nonfinite_time=jnp.float32(episode.seconds))
-        prev_tip = touch.read(infant.touch, d0).contact[tips]
+        prev_tip = eng.observe(d0).touch.contact[tips]
 
         def control_step(carry, k):
             d, c, prev, reflex, acc = carry
-            reading = touch.read(infant.touch, d)
+            reading = eng.observe(d).touch
             tip = reading.contact[tips]
             c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, tip & ~prev, g.duty)
             target = targets.joint_targets(tmap, c, g, p.twist)
             reflex = tones.reflex_update(reflex, tip[:2] & ~prev[:2], dt_ctrl, g)
             extra = tones.reflex_torque(tmap, reflex, g)
-
-            def physics_step(inner, _):
-                d, track, power, dist = inner
-                q, qd = d.qpos[qidx], d.qvel[didx]
-                tau = jnp.clip(tones.pd(kp, kd, target, q, qd, limit) + extra, -limit, limit)
-                d = mjx.step(mx, d.replace(ctrl=tau))
-                track = track + jnp.sum((q - target) ** 2) * dt
-                power = power + jnp.sum(jnp.abs(tau * qd)) * dt
-                dist = dist + jnp.linalg.norm(d.qvel[:2]) * dt
-                return (d, track, power, dist), None
-
-            (d_new, track, power, dist), _ = jax.lax.scan(physics_step, (d, zero, zero, zero), None,
-                                                          length=episode.control_substeps)
-            ok = jnp.isfinite(d_new.qpos).all() & jnp.isfinite(d_new.qvel).all() & jnp.isfinite(track + power)
-            if infant.warp:  # a full Warp buffer drops contacts or rows: the state is no longer trustworthy
-                ok = ok & (d_new._impl.overflow == 0)
+            d_new, track, power, dist = eng.substeps(d, target, kp, kd, extra)
+            ok = eng.healthy(d_new) & jnp.isfinite(track + power)
             dead = acc.nonfinite | ~ok
             d = d_new.where(dead, d)
+            obs = eng.observe(d)
             live = (~dead).astype(jnp.float32)
             t_end = (k + 1) * dt_ctrl
-            z, roll = d.qpos[2], _roll(d, upper)
+            z, roll = obs.qpos[2], obs.roll
             fallen_now = (z < episode.fall_height) | (jnp.abs(roll) > episode.fall_roll)
             acc = Terms(
-                tracking=acc.tracking + live * track, forward=d.qpos[0] - x0, distance=acc.distance + live * dist,
-                power=acc.power + live * power, eye_height=acc.eye_height + d.site_xpos[eyes, 2] * dt_ctrl,
+                tracking=acc.tracking + live * track, forward=obs.qpos[0] - x0, distance=acc.distance + live * dist,
+                power=acc.power + live * power, eye_height=acc.eye_height + obs.eye_height * dt_ctrl,
                 fell=acc.fell | fallen_now,
                 fall_time=jnp.where(~acc.fell & fallen_now, t_end, acc.fall_time),
                 nonfinite=dead, nonfinite_time=jnp.where(~acc.nonfinite & dead, t_end, acc.nonfinite_time))
             out = None
             if traces:
                 out = Traces(time=t_end, limb_contact=reading.limb_contact, tip_contact=tip, limb_force=reading.limb_force,
-                             roll=roll, roll_rate=d.qvel[3], phase_pace=c.pace, phase_limb=c.limb,
-                             phase_torso=c.torso, stance=c.stance, target=target, angle=d.qpos[qidx],
-                             base=d.qpos[:3], quat=d.qpos[3:7], qpos=d.qpos)
+                             roll=roll, roll_rate=obs.qvel[3], phase_pace=c.pace, phase_limb=c.limb,
+                             phase_torso=c.torso, stance=c.stance, target=target, angle=obs.qpos[qidx],
+                             base=obs.qpos[:3], quat=obs.qpos[3:7], qpos=obs.qpos)
             return (d, c, tip, reflex, acc), out
 
         carry = (d0, c0, prev_tip, jnp.zeros(2, jnp.float32), acc0)

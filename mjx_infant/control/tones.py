@@ -1,4 +1,5 @@
-"""Tones (PD feedback, eqs. 14-15) and the hand reflex.
+"""The hand reflex beside the tones (PD feedback, eqs. 14-15), which the physics engine applies
+at every physics step (`model.engine.pd_torque`).
 
 Reflex (the paper's "asymmetric reflex on antagonistic actuators" at hand contact; the form is
 ours): when a hand touches down, an activation r for that arm jumps to 1 and decays with time
@@ -12,11 +13,6 @@ import jax.numpy as jnp
 
 from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.targets import Targets
-
-
-def pd(kp, kd, target, q, qd, limit):
-    """Eqs. 14-15: T = K_P (target - q) - K_D qd, saturated at +-limit."""
-    return jnp.clip(kp * (target - q) - kd * qd, -limit, limit)
 
 
 def reflex_update(activation: jax.Array, hand_touchdown: jax.Array, dt, g: ControlKnobs) -> jax.Array:

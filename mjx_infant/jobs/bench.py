@@ -1,5 +1,6 @@
 """Physics throughput of the infant body: batched MJX (jit + vmap + lax.scan) against MuJoCo C's
-threaded `mujoco.rollout` on the same model, same start states and same open-loop controls.
+threaded `mujoco.rollout` on the same model, same start states and same open-loop controls; and
+the closed loop on either engine.
 
 Every rollout starts from the settled crawl posture with a small random joint velocity and applies
 the settled hold torques open-loop, so the body stays on hands and knees (4 active contacts) for
@@ -79,7 +80,7 @@ def bench_mjx(infant: Infant, batch: int, steps: int, repeats: int = 3) -> Row:
 
 
 def bench_rollout(infant: Infant, cfg: experiment.Config, batch: int, steps: int, repeats: int = 3) -> Row:
-    """Closed-loop rollouts (CPG + IK + PD + reflex + MJX) of `batch` random parameter sets."""
+    """Closed-loop rollouts (CPG + IK + PD + reflex + the infant's engine) of `batch` random parameter sets."""
     sub = cfg.episode.control_substeps
     episode = dataclasses.replace(cfg.episode, seconds=steps * infant.model.opt.timestep)
     space = experiment.space(cfg)
@@ -98,7 +99,8 @@ def bench_rollout(infant: Infant, cfg: experiment.Config, batch: int, steps: int
         jax.block_until_ready(f(p, keys))
         times.append(time.perf_counter() - t0)
     best = min(times)
-    return Row("closed loop", batch, (steps // sub) * sub, best, max(first - best, 0.0))
+    return Row(f"closed loop ({'mujoco C' if infant.engine == 'c' else 'mjx'})", batch, (steps // sub) * sub, best,
+               max(first - best, 0.0))
 
 
 def bench_c(infant: Infant, batch: int, steps: int, nthread: int, repeats: int = 3) -> Row:

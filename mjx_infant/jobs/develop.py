@@ -33,8 +33,10 @@ def enable_compile_cache(path: str) -> None:
 
 
 def resolve(cfg: experiment.Config, source: str) -> experiment.Config:
-    """Checks a loaded config and makes it independent of the working directory."""
+    """Checks a loaded config and makes it independent of the working directory and of the host
+    (`sim.impl=auto` becomes the engine it picks here, so a resume elsewhere runs the same one)."""
     experiment.check(cfg, source)
+    cfg = experiment.resolve(cfg)
     if cfg.anneal.initial:  # the run folder's config must not depend on where resume is run from
         cfg = config.replace(cfg, anneal=config.replace(cfg.anneal, initial=str(Path(cfg.anneal.initial).resolve())))
     return cfg
@@ -117,7 +119,8 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
         it, total = int(state.iteration[0]), dev.schedule.total
         orders = [c.schedule.order for c in cfgs]
         log = hooks.MetricsLog(folders)
-        bar = hooks.Progress(total, it, len(folders) * pop * dev.steps_per_rollout * cfg.run.chunk, orders, desc)
+        steps = len(folders) * dev.rollouts_per_iteration * dev.steps_per_rollout * cfg.run.chunk
+        bar = hooks.Progress(total, it, steps, orders, desc)
         with hooks.StopSignal() as stop:
             _, it, stopped = loop.drive(
                 progs.chunk, state, knobs, total=total, wall=wall,

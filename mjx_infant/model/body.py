@@ -103,8 +103,10 @@ class SimConfig:
     ls_iterations: int = param(4, lo=1, hi=100)
     integrator: str = param("euler", choices=("euler", "implicitfast"))
     joint_limits: bool = param(True, doc="hard joint-range constraints (each adds solver rows)")
-    impl: str = param("jax", choices=("jax", "warp"),
-                      doc="MJX backend: jax (any device) or warp (MuJoCo Warp kernels, CUDA or CPU; needs warp-lang)")
+    impl: str = param("auto", choices=("auto", "jax", "warp", "c"),
+                      doc="physics engine: jax (MJX's JAX backend, any device), warp (MuJoCo Warp kernels, CUDA or "
+                          "CPU; needs warp-lang), c (MuJoCo C on a thread pool, CPU hosts) or auto (c without an "
+                          "accelerator, else jax)")
 
 
 class Joint(NamedTuple):
@@ -310,9 +312,10 @@ def _assemble(body: BodyConfig, floor: FloorConfig, sim: SimConfig) -> mujoco.Mj
         lim = body.torque_limits[jt.kind]
         spec.add_actuator(name=jt.name, target=jt.name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                           ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[-lim, lim], gear=[1, 0, 0, 0, 0, 0])
-    if sim.impl == "warp":
-        # Warp keeps one contact pool for all worlds (no fixed per-world slots), so touch is read
-        # through a contact sensor per candidate; sensors do not act on the physics.
+    if sim.impl in ("warp", "c"):
+        # Warp keeps one contact pool for all worlds (no fixed per-world slots) and MuJoCo C's
+        # contact list changes with the state, so touch is read through a contact sensor per
+        # candidate; sensors do not act on the physics.
         for name, _, _ in CANDIDATES:
             spec.add_sensor(name=f"{name}_touch", type=mujoco.mjtSensor.mjSENS_CONTACT,
                             objtype=mujoco.mjtObj.mjOBJ_GEOM, objname=name,

@@ -3,6 +3,7 @@ the body, posture, floor and sim settings it was built from. Nothing of the expe
 objective, optimiser) lives here."""
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import jax
@@ -29,6 +30,11 @@ class Infant:
     qpos0: np.ndarray  # the crawl posture
 
     @property
+    def engine(self) -> str:
+        """The physics engine the rollout runs: "jax", "warp" (both MJX) or "c" (MuJoCo C)."""
+        return self.sim.impl
+
+    @property
     def warp(self) -> bool:
         """Whether the MJX model runs on MuJoCo Warp (`sim.impl=warp`) rather than the JAX backend."""
         return self.mjx_model.impl == mjx.Impl.WARP
@@ -48,12 +54,22 @@ class Infant:
                             naconmax=ncand * max(1, worlds), njmax=ncand * EDGES + self.model.njnt)
 
 
+def resolve(sim: SimConfig) -> SimConfig:
+    """`sim` with `impl=auto` made concrete: MuJoCo C on a host without an accelerator, where it
+    is several times faster than MJX (docs/benchmarks.md), else MJX's JAX backend."""
+    if sim.impl != "auto":
+        return sim
+    return dataclasses.replace(sim, impl="c" if jax.default_backend() == "cpu" else "jax")
+
+
 def build(body: BodyConfig = BodyConfig(), posture: PostureConfig = PostureConfig(),
           floor: FloorConfig = FloorConfig(), sim: SimConfig = SimConfig()) -> Infant:
+    sim = resolve(sim)
     model = build_model(body, floor, sim)
     # This process's own device: MJX's default, jax.devices()[0], belongs to process 0 on a multi-host run.
+    # The C engine keeps an MJX model too, for the open-loop MJX benchmark beside it.
     try:
-        mjx_model = mjx.put_model(model, device=jax.local_devices()[0], impl=sim.impl)
+        mjx_model = mjx.put_model(model, device=jax.local_devices()[0], impl="jax" if sim.impl == "c" else sim.impl)
     except (ImportError, RuntimeError, ValueError) as e:
         hint = ' (install the extra: pip install -e ".[warp]")' if sim.impl == "warp" else ""
         raise ConfigError(f"sim.impl={sim.impl!r} cannot run here: {e}{hint}") from e

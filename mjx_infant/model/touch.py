@@ -5,9 +5,10 @@ Each candidate sphere collides only with the floor, and a sphere-plane pair yiel
 so the candidate of every contact slot is fixed when the model is built (`Touch.slots`). The normal
 force of a pyramidal contact is the sum of its edge forces (as in `mj_contactForce`).
 
-MJX's Warp backend has no fixed slots (one contact pool serves all worlds), so there the model
-carries a contact sensor per candidate (`body.TOUCH_DATA`: found, force, dist) and `read` takes
-the same quantities from `sensordata` (`Touch.sensors`).
+MJX's Warp backend has no fixed slots (one contact pool serves all worlds), nor has MuJoCo C, so
+there the model carries a contact sensor per candidate (`body.TOUCH_DATA`: found, force, dist)
+and `read` takes the same quantities from `sensordata` (`Touch.sensors`); any state with a
+`sensordata` field will do (the C engine's).
 """
 from __future__ import annotations
 
@@ -43,11 +44,11 @@ def make(model: mujoco.MjModel, mjx_model: mjx.Model, idx: body.Indices) -> Touc
     the model, so one collision pass on a zero state reads them."""
     limb = np.zeros((len(body.LIMBS), len(idx.candidates)))
     limb[idx.candidate_limb, np.arange(len(idx.candidates))] = 1.0
-    if mjx_model.impl == mjx.Impl.WARP:
-        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{n}_touch") for n, _, _ in body.CANDIDATES]
-        if min(ids) < 0:
-            raise ValueError("the model lacks the touch sensors the Warp backend reads: build it with sim.impl=warp")
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{n}_touch") for n, _, _ in body.CANDIDATES]
+    if min(ids) >= 0:  # built for the Warp or the C engine
         return Touch(slots=None, limb=limb, sensors=np.asarray(model.sensor_adr[ids]))
+    if mjx_model.impl == mjx.Impl.WARP:
+        raise ValueError("the model lacks the touch sensors the Warp backend reads: build it with sim.impl=warp")
     geoms = np.asarray(jax.jit(lambda m: mjx.collision(m, mjx.make_data(m))._impl.contact.geom)(mjx_model))
     slot_of = {}
     for slot, (g1, g2) in enumerate(geoms):

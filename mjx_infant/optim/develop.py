@@ -98,6 +98,7 @@ class Development(NamedTuple):
     schedule: schedule.Schedule
     annealer: anneal.Annealer
     steps_per_rollout: int
+    rollouts_per_iteration: int  # the search's (P, or 2P when paired) plus the best's K re-evaluations
 
 
 def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
@@ -173,7 +174,8 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
 
         return jax.lax.scan(step, state, None, length=chunk_size)
 
-    return Development(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps)
+    return Development(init=init, chunk=chunk, space=space, schedule=sched, annealer=annealer, steps_per_rollout=steps,
+                       rollouts_per_iteration=P * (1 + paired) + K)
 
 
 def _metrics(it, point, wt, sa: anneal.SAState, f_new, terms, f_check):

@@ -1,0 +1,56 @@
+"""The physics engine behind one closed-loop episode, whichever runs it.
+
+`make(infant, substeps, worlds)` returns an `Engine` of pure, jittable functions of one
+simulation's state (vmap adds the population's axis):
+- `init(qvel_noise)`: the crawl posture at rest, plus the noise on the joint velocities;
+- `substeps(state, target, kp, kd, extra) -> (state, tracking, power, distance)`: `substeps`
+  physics steps under the PD tones of eqs. 14-15 against targets held over them,
+  tau = clip(clip(kp (target - q) - kd qd, +-limit) + extra, +-limit) at every physics step, with
+  tracking = sum (q - target)^2 dt, power = sum |tau qd| dt and distance = sum |v_xy| dt over them;
+- `observe(state) -> Observation`: what the controller and the objective read;
+- `healthy(state)`: the state is finite (and, on Warp, no buffer overflowed).
+Both engines' states have `state.where(done, other)`, as `mjx.Data` has.
+
+Engines: `mjx_engine` (MJX, `sim.impl` jax or warp; the state is `mjx.Data`) and `c_engine`
+(MuJoCo C through `mujoco.batch`, `sim.impl=c`; the state is a small NamedTuple of arrays).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from mjx_infant.model.infant import Infant
+from mjx_infant.model.touch import Reading
+
+
+class Observation(NamedTuple):
+    touch: Reading
+    qpos: jax.Array  # (nq,)
+    qvel: jax.Array  # (nv,)
+    roll: jax.Array  # upper-body roll [rad]
+    eye_height: jax.Array  # [m]
+
+
+class Engine(NamedTuple):
+    init: Callable
+    substeps: Callable
+    observe: Callable
+    healthy: Callable
+
+
+def pd_torque(kp, kd, target, q, qd, extra, limit, xp=jnp):
+    """Eqs. 14-15, T = K_P (target - q) - K_D qd saturated at +-limit, plus the reflex torque
+    `extra`, saturated again. `xp`: jax.numpy or numpy (the C engine runs it on the host)."""
+    return xp.clip(xp.clip(kp * (target - q) - kd * qd, -limit, limit) + extra, -limit, limit)
+
+
+def make(infant: Infant, substeps: int, worlds: int = 1) -> Engine:
+    """`worlds`: the most simulations one batched call steps (Warp sizes its contact pool from it)."""
+    if infant.engine == "c":
+        from mjx_infant.model import c_engine
+        return c_engine.make(infant, substeps)
+    from mjx_infant.model import mjx_engine
+    return mjx_engine.make(infant, substeps, worlds)
