@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import typing
 from pathlib import Path
 from typing import Any
@@ -19,7 +20,8 @@ from mjx_infant.errors import ConfigError
 
 
 def param(default, *, lo=None, hi=None, lo_open=False, choices=None, doc=""):
-    """A dataclass field with bounds: `lo`/`hi` inclusive unless `lo_open` (then `lo < x`)."""
+    """A dataclass field with bounds: `lo`/`hi` inclusive unless `lo_open` (then `lo < x`). A float
+    is always finite: no key gives inf or nan a meaning."""
     meta = {"lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "doc": doc}
     if isinstance(default, (list, dict, tuple)):
         frozen = tuple(default) if isinstance(default, list) else default
@@ -47,7 +49,13 @@ def _check_scalar(value, typ, key, source, meta):
                 pass
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{_where(key, source)}: expected a number, got {value!r}")
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an integer beyond float range
+            raise ConfigError(f"{_where(key, source)}: {str(value)[:20]}... is too large for a float") from None
+        # NaN passes every bound below (each comparison with it is false), so it is refused here.
+        if not math.isfinite(value):
+            raise ConfigError(f"{_where(key, source)}: expected a finite number, got {value!r}")
     elif typ is str:
         if not isinstance(value, str):
             raise ConfigError(f"{_where(key, source)}: expected a string, got {value!r}")
@@ -90,7 +98,7 @@ def from_dict(cls, data: dict | None, *, source: str | None = None, prefix: str 
         raise ConfigError(f"{_where(prefix or '<root>', source)}: expected a mapping, got {data!r}")
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
+    unknown = sorted(set(data) - set(fields), key=str)  # YAML keys may be numbers, dates, None...
     if unknown:
         name = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
         raise ConfigError(f"{_where(name, source)}: unknown key; valid keys here: {sorted(fields)}")
@@ -144,8 +152,15 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             node = node.setdefault(p, {})
             if not isinstance(node, dict):
                 raise ConfigError(f"override {item!r}: '{p}' is not a section")
-        node[parts[-1]] = yaml.safe_load(raw)
+        try:
+            node[parts[-1]] = yaml.safe_load(raw)
+        except (yaml.YAMLError, ValueError) as e:  # PyYAML raises ValueError for impossible dates
+            raise ConfigError(f"override {item!r}: the value is not valid YAML: {_one_line(e)}") from None
     return data
+
+
+def _one_line(e: Exception) -> str:
+    return " ".join(str(e).split())
 
 
 def read_file(path: str | Path, what: str, fmt: str) -> Any:
@@ -156,13 +171,18 @@ def read_file(path: str | Path, what: str, fmt: str) -> Any:
     parse, error = {"YAML": (yaml.safe_load, yaml.YAMLError), "JSON": (json.loads, json.JSONDecodeError)}[fmt]
     try:
         return parse(path.read_text())
-    except error as e:
-        raise ConfigError(f"{path}: not valid {fmt}: {e}") from None
+    # ValueError: text that is not UTF-8, or a date PyYAML cannot build; RecursionError: absurd nesting
+    except (error, ValueError, RecursionError) as e:
+        raise ConfigError(f"{path}: not valid {fmt}: {_one_line(e)}") from None
 
 
 def read_yaml(path: str | Path) -> dict:
     data = read_file(path, "config file", "YAML")
-    return {} if data is None else data
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a config file is a mapping of sections, got {type(data).__name__}")
+    return data
 
 
 def load(cls, path: str | Path | None = None, overrides: list[str] = ()):

@@ -36,6 +36,8 @@ class RunConfig:
     chunk: int = param(5, lo=1, doc="SA iterations per jitted lax.scan chunk")
     checkpoint_every: int = param(10, lo=1, doc="iterations between checkpoints (a multiple of chunk)")
     keep_checkpoints: int = param(3, lo=1)
+    max_nonfinite_iterations: int = param(3, lo=1, doc="iterations in a row with every rollout non-finite "
+                                                       "after which the run fails")
     compile_cache: str = param("~/.cache/mjx_infant/jax", doc="jax persistent compilation cache ('': off)")
 
 

@@ -1,5 +1,7 @@
 """The develop job end to end, on both engines (MuJoCo C and MJX's JAX backend): resume equality
-(three ways), metrics continuity, refusals."""
+(three ways), metrics continuity, refusals, the folder lock, a full disk, and a run whose
+population is all non-finite."""
+import errno
 import json
 import os
 import signal
@@ -9,6 +11,7 @@ import time
 from pathlib import Path
 
 import jax
+import orbax.checkpoint as ocp
 import pytest
 
 from mjx_infant import ConfigError, cli
@@ -67,7 +70,8 @@ def reference(tmp_path_factory, cache, engine):
 
 def test_uninterrupted_run_folder(reference, engine):
     summary, metrics = _results(reference)
-    assert summary["finished"] and summary["iterations_done"] == 8
+    assert summary["finished"] and summary["iterations_done"] == 8 and summary["status"] == "done"
+    assert not (reference / "job.lock").exists()  # released at the end
     assert [m["stage_name"] for m in metrics] == ["tones"] * 2 + ["primitive"] * 2 + ["efficient"] * 2 + ["bipedal"] * 2
     assert {"alpha", "beta", "temperature", "acceptance", "best_U", "U_mean", "U_std", "forward_mean",
             "power_mean", "tracking_mean", "best_params"} <= set(metrics[0])
@@ -88,7 +92,7 @@ def test_resume_at_chunk_boundary(reference, tmp_path, cache, engine):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
-def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, engine, sig):
+def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, engine, sig, capsys):
     run = tmp_path / "run"
     proc = subprocess.Popen(_cmd("develop", "--run-dir", str(run), cache=cache, engine=engine), cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -100,11 +104,14 @@ def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, engine, sig):
             break
         time.sleep(0.05)
     assert proc.poll() is None, "the run ended before it could be interrupted"
+    assert cli.main(["resume", str(run)]) == 2  # a second job on the folder is refused
+    assert f"in use by process {proc.pid} on host" in capsys.readouterr().err
     os.kill(proc.pid, sig)
     code = proc.wait(timeout=300)
     assert code == (128 + sig if sig == signal.SIGTERM else -sig)
     summary = json.loads((run / "summary.json").read_text())
-    assert not summary["finished"]
+    assert not summary["finished"] and summary["status"] == "stopped"
+    assert (run / "job.lock").exists() == (sig == signal.SIGKILL)  # kill -9 leaves a stale lock: resume clears it
     _run("resume", str(run), cache=cache)
     _same(reference, run)
 
@@ -136,8 +143,57 @@ def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, c
         if f.is_file() and f.suffix != ".json" and "metadata" not in f.name:
             f.write_bytes(b"\0" * 7)  # a committed step whose array data are garbage
     out = _run("resume", str(run), cache=cache)
-    assert "checkpoint step 6" in out.stderr and "unreadable" in out.stderr
+    said = [line for line in out.stderr.splitlines() if "unreadable" in line]
+    assert len(said) == 1 and f"checkpoint step 6 in {run / 'checkpoints'} is unreadable" in said[0]
+    assert f"details in {run / 'job.log'}" in said[0] and "Traceback" in (run / "job.log").read_text()
+    assert "checkpoints-broken" in said[0] and len(out.stderr) < 2000  # no TensorStore dump on the terminal
     _same(reference, run)  # replayed from step 4 to the same end
+
+
+def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tmp_path, cache, engine, monkeypatch,
+                                                                  capsys):
+    run = tmp_path / "run"
+    save = ocp.CheckpointManager.save
+
+    def full_at_4(self, step, *args, **kwargs):
+        if step == 4:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return save(self, step, *args, **kwargs)
+
+    monkeypatch.setattr(ocp.CheckpointManager, "save", full_at_4)
+    argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)]
+    sets = TINY + [f"run.compile_cache={cache}", f"sim.impl={engine}"]
+    assert cli.main(argv + [a for s in sets for a in ("--set", s)]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
+    assert len(err) == 1 and "could not save checkpoint step 4" in err[0] and "No space left" in err[0]
+    assert "the last saved step is 2" in err[0]
+    assert json.loads((run / "summary.json").read_text())["iterations_done"] == 2  # the last good results stay
+    assert not (run / "job.lock").exists()
+    monkeypatch.undo()
+    _run("resume", str(run), cache=cache)
+    _same(reference, run)
+
+
+def test_an_all_non_finite_population_fails_the_run(tmp_path, cache, capsys):
+    """A floor a million times too stiff at a 20 ms step: every rollout blows up in its first
+    control step. The run stops after run.max_nonfinite_iterations, keeps its checkpoint, is
+    marked failed, names the suspect keys, and cannot be resumed."""
+    run = tmp_path / "run"
+    sets = TINY + [f"run.compile_cache={cache}", "floor.stiffness=1e10", "sim.timestep=0.02", "episode.seconds=0.2",
+                   "run.max_nonfinite_iterations=2"]
+    argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)]
+    assert cli.main(argv + [a for s in sets for a in ("--set", s)]) == 1
+    err = capsys.readouterr().err
+    said = [line for line in err.splitlines() if "error" in line]
+    assert len(said) == 1 and f"run {run} failed at iteration 2" in said[0], err[-2000:]
+    assert "went non-finite for 2 iterations in a row" in said[0] and "non-finite first, at 0.1 s into the episode" in said[0]
+    assert "suspect keys: floor.*, sim.*, body.*" in said[0] and "floor.stiffness=10000000000.0" in said[0]
+    summary, metrics = _results(run)
+    assert summary["status"] == "failed" and not summary["finished"] and summary["iterations_done"] == 2
+    assert summary["reason"] in said[0] and all(m["nonfinite_min"] == 1.0 for m in metrics)
+    assert 2 in [int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit()]
+    assert cli.main(["resume", str(run)]) == 2
+    assert "failed" in capsys.readouterr().err
 
 
 def test_quick_config_end_to_end(tmp_path, cache):

@@ -140,16 +140,20 @@ class Space:
             missing, extra = sorted(set(keys) - set(mapping)), sorted(set(mapping) - set(keys))
             if missing or extra:
                 raise ConfigError(f"{source}: '{where}' missing {missing} / unknown {extra}")
+            return [number(mapping[k], f"{where}.{k}") for k in keys]
+
+        def number(v, key):
+            # NaN would pass the bounds check below (every comparison with it is false).
             try:
-                return [float(mapping[k]) for k in keys]
-            except (TypeError, ValueError):
-                raise ConfigError(f"{source}: '{where}' values must be numbers") from None
+                finite = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+            except OverflowError:  # an integer beyond float range
+                finite = False
+            if not finite:
+                raise ConfigError(f"{source}: '{key}' must be a finite number, got {str(v)[:40]}")
+            return float(v)
 
         def num(key):
-            v = data[key]
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ConfigError(f"{source}: '{key}' must be a number, got {v!r}")
-            return jnp.asarray(float(v))
+            return jnp.asarray(number(data[key], key))
 
         top = ("kp", "kd", "kpb", "kdb", "gamma", "gamma_b", "twist")
         if not isinstance(data, dict) or set(data) != set(top):

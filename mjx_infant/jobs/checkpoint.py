@@ -4,31 +4,60 @@ A checkpoint holds the state PyTree (chains, PRNG key, temperatures, step sizes,
 stored objective terms, bests) and a small JSON `meta` (iteration, stage, wall time so far).
 orbax writes each step to a temporary folder and renames it when complete, so a job killed mid-save
 leaves no half step behind; a step that is committed but unreadable (a disk error, a truncated
-file) is reported and the previous one is used.
+file) is reported and the previous one is used. A save that fails (a full or read-only disk) is a
+one-line `UsageError`; the steps saved before it stay as they were. The full errors go to the
+run's log file.
 """
 from __future__ import annotations
 
 import shutil
 import sys
 import time
+import traceback
 from pathlib import Path
 
 import jax
 import orbax.checkpoint as ocp
 
+from mjx_infant.errors import UsageError
+from mjx_infant.jobs.runfolder import append_log
+
+
+def _brief(e: BaseException) -> str:
+    """An exception as a short single line (TensorStore's messages run over many lines)."""
+    first = next((line.strip() for line in str(e).splitlines() if line.strip()), "")
+    return f"{type(e).__name__}: {first[:160]}" if first else type(e).__name__
+
 
 class Checkpoints:
-    def __init__(self, directory: str | Path, broken: str | Path, keep: int = 3):
-        """`broken`: where an unreadable step is moved (kept for inspection, never deleted)."""
+    def __init__(self, directory: str | Path, broken: str | Path, log: str | Path, keep: int = 3):
+        """`broken`: where an unreadable step is moved (kept for inspection, never deleted); `log`:
+        the log file that gets the full errors."""
         self.directory = Path(directory).absolute()
         self.broken = Path(broken).absolute()
+        self.log = Path(log).absolute()
         options = ocp.CheckpointManagerOptions(max_to_keep=keep, create=True, enable_async_checkpointing=False)
-        self._manager = ocp.CheckpointManager(self.directory, item_names=("state", "meta"), options=options)
+        try:
+            self._manager = ocp.CheckpointManager(self.directory, item_names=("state", "meta"), options=options)
+        except OSError as e:
+            raise UsageError(f"cannot use the checkpoint folder {self.directory}: {_brief(e)}") from None
 
     def save(self, step: int, state, meta: dict) -> None:
-        self._manager.save(step, args=ocp.args.Composite(state=ocp.args.StandardSave(state),
-                                                         meta=ocp.args.JsonSave(meta)), force=True)
-        self._manager.wait_until_finished()
+        try:
+            self._manager.save(step, args=ocp.args.Composite(state=ocp.args.StandardSave(state),
+                                                             meta=ocp.args.JsonSave(meta)), force=True)
+            self._manager.wait_until_finished()
+        except Exception as e:  # noqa: BLE001 - orbax and TensorStore wrap OS errors in their own types
+            append_log(self.log, f"saving checkpoint step {step} in {self.directory} failed:\n"
+                       + "".join(traceback.format_exception(e)))
+            try:
+                kept = [s for s in self.steps() if s < step]
+            except Exception:  # noqa: BLE001 - the listing itself may fail on a broken disk
+                kept = []
+            last = f"the last saved step is {kept[-1]}" if kept else "no earlier step was saved"
+            raise UsageError(f"could not save checkpoint step {step} in {self.directory} ({_brief(e)}; "
+                             f"details in {self.log}); {last}, and the run resumes from it once the disk "
+                             "has room and can be written") from None
 
     def steps(self) -> list[int]:
         return sorted(self._manager.all_steps())
@@ -44,9 +73,10 @@ class Checkpoints:
                 return out.state, dict(out.meta)
             except Exception as e:  # noqa: BLE001 - any failure to read means this step is unusable
                 aside = self._set_aside(s)
-                print(f"mjx-infant: checkpoint step {s} in {self.directory} is unreadable "
-                      f"({type(e).__name__}: {str(e)[:200]}); moved it to {aside} and trying the previous one",
-                      file=sys.stderr)
+                append_log(self.log, f"checkpoint step {s} in {self.directory} is unreadable; moved it to {aside}:\n"
+                           + "".join(traceback.format_exception(e)))
+                print(f"mjx-infant: checkpoint step {s} in {self.directory} is unreadable ({_brief(e)}); moved it "
+                      f"to {aside} and trying the previous one (details in {self.log})", file=sys.stderr)
         return None
 
     def discard_after(self, step: int) -> None:

@@ -9,6 +9,7 @@ same chunks are replayed, so it neither repeats nor loses an iteration.
 from __future__ import annotations
 
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -18,8 +19,8 @@ import numpy as np
 from tqdm import tqdm
 
 from mjx_infant import config, experiment
-from mjx_infant.errors import ConfigError
-from mjx_infant.jobs import hooks, loop
+from mjx_infant.errors import ConfigError, UsageError
+from mjx_infant.jobs import hooks, lock, loop
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.runfolder import RunFolder, check_new
 from mjx_infant.optim import programs, shard
@@ -49,15 +50,28 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
     # Several processes need one name; without --run-dir the primary's clock picks it.
     stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
     folder = RunFolder(Path(run_dir) if run_dir else Path("runs") / f"{name}-{stamp}")
-    check_new(folder.path, overwrite, "run")
-    if shard.is_primary():
-        folder.prepare(cfg)
-    shard.barrier("prepared")
-    return run_group([folder.path], fresh=True, max_iterations=max_iterations)
+    with lock.held([(folder.lock_file, folder.path)]):
+        check_new(folder.path, overwrite, "run")
+        if shard.is_primary():
+            _writing(folder, folder.prepare, cfg)
+        shard.barrier("prepared")
+        return _run_group([folder], fresh=True, max_iterations=max_iterations)
 
 
 def resume(run_dir: str, max_iterations: int | None = None) -> int:
-    return run_group([Path(run_dir)], fresh=False, max_iterations=max_iterations)
+    folder = RunFolder(run_dir)
+    if folder.failed():
+        raise UsageError(f"run {folder.path} failed: {folder.summary().get('reason', '?')}. Fix its config and start "
+                         "it again with `mjx-infant develop CONFIG --run-dir ... --overwrite`")
+    return run_group([folder.path], fresh=False, max_iterations=max_iterations)
+
+
+def _writing(folder: RunFolder, write, *args):
+    """`write(*args)`, with an unwritable folder or a full disk as a one-line UsageError."""
+    try:
+        return write(*args)
+    except OSError as e:
+        raise UsageError(f"cannot write to {folder.path}: {e.strerror or e}") from None
 
 
 def _stack(trees: list):
@@ -96,10 +110,17 @@ def _rows(m: dict, space, orders: list, chunk: int) -> list[list[dict]]:
 
 def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop") -> int:
     """Runs the runs in `run_dirs` (whose configs share an `experiment.static_signature`) as one
-    program, vmapped over a leading run axis, until the schedule ends, a signal arrives, or
-    `max_iterations` more are done (rounded up to whole chunks). It always stops at a chunk
-    boundary with a checkpoint in every run folder; each folder is a complete, resumable run."""
+    program, vmapped over a leading run axis, until the schedule ends, a signal arrives,
+    `max_iterations` more are done (rounded up to whole chunks), or every run has failed
+    (`hooks.NonfiniteGuard`). It always stops at a chunk boundary with a checkpoint in every run
+    folder; each folder is a complete run, resumable unless it failed. The folders stay locked
+    while it runs. Returns the exit status: 0, 128 + the signal, or 1 when a run failed."""
     folders = [RunFolder(d) for d in run_dirs]
+    with lock.held([(f.lock_file, f.path) for f in folders]):
+        return _run_group(folders, fresh, max_iterations, desc)
+
+
+def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None, desc: str = "develop") -> int:
     cfgs = [f.load_config() for f in folders]
     signature = experiment.static_signature(cfgs[0])
     for f, c in zip(folders[1:], cfgs[1:]):
@@ -110,29 +131,43 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
     enable_compile_cache(cfg.run.compile_cache)
     dev = experiment.make_run(cfg, runs=len(folders))
     knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
-    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, keep=cfg.run.keep_checkpoints) for f in folders]
+    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, f.log_file, keep=cfg.run.keep_checkpoints)
+             for f in folders]
     pop = cfg.anneal.population
     mesh = shard.mesh(pop)
-    with jax.set_mesh(mesh):
-        progs = programs.make(dev, knobs, pop, mesh)
-        state, wall = _start(folders, ckpts, progs, knobs, fresh)
-        it, total = int(state.iteration[0]), dev.schedule.total
-        orders = [c.schedule.order for c in cfgs]
-        log = hooks.MetricsLog(folders)
-        steps = len(folders) * dev.rollouts_per_iteration * dev.steps_per_rollout * cfg.run.chunk
-        bar = hooks.Progress(total, it, steps, orders, desc)
-        with hooks.StopSignal() as stop:
-            _, it, stopped = loop.drive(
-                progs.chunk, state, knobs, total=total, wall=wall,
-                stop_at=total if max_iterations is None else min(total, it + max_iterations),
-                to_rows=lambda m: _rows(m, dev.space, orders, cfg.run.chunk),
-                hooks=[log, hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
-                stop_requested=stop.requested)
-            code = 128 + (stop.signal or signal.SIGTERM) if stopped and it < total else 0
-    log.close()
-    bar.close()
-    for c in ckpts:
-        c.close()
+    judge = hooks.NonfiniteGuard(cfgs, cfg.run.max_nonfinite_iterations,
+                                 cfg.sim.timestep * cfg.episode.control_substeps)
+    log = bar = None
+    try:
+        with jax.set_mesh(mesh):
+            progs = programs.make(dev, knobs, pop, mesh)
+            state, wall = _start(folders, ckpts, progs, knobs, fresh)
+            it, total = int(state.iteration[0]), dev.schedule.total
+            orders = [c.schedule.order for c in cfgs]
+            log = _writing(folders[0], hooks.MetricsLog, folders)
+            steps = len(folders) * dev.rollouts_per_iteration * dev.steps_per_rollout * cfg.run.chunk
+            bar = hooks.Progress(total, it, steps, orders, desc)
+            with hooks.StopSignal() as stop:
+                _, it, stopped, failures = loop.drive(
+                    progs.chunk, state, knobs, total=total, wall=wall,
+                    stop_at=total if max_iterations is None else min(total, it + max_iterations),
+                    to_rows=lambda m: _rows(m, dev.space, orders, cfg.run.chunk), judge=judge,
+                    hooks=[log, hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
+                    stop_requested=stop.requested)
+                code = 128 + (stop.signal or signal.SIGTERM) if stopped and it < total else 0
+    finally:
+        for h in (log, bar):
+            if h is not None:
+                h.close()
+        for c in ckpts:
+            c.close()
+    failed = [(f, why) for f, why in zip(folders, failures) if why is not None]
+    if failed:
+        if shard.is_primary():
+            for f, why in failed:
+                f.log(f"run failed at iteration {it}: {why}")
+                tqdm.write(f"mjx-infant: error: run {f.path} failed at iteration {it}: {why}", file=sys.stderr)
+        return code or 1
     if it < total:
         where = folders[0].path if len(folders) == 1 else "the sweep folder"
         tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
@@ -149,7 +184,7 @@ def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.P
         state = jax.device_put(_stack([s for s, _ in restored]), progs.state_sharding)
         if shard.is_primary():
             for f in folders:
-                f.truncate_metrics(int(state.iteration[0]))
+                _writing(f, f.truncate_metrics, int(state.iteration[0]))
         return state, float(restored[0][1]["wall_seconds"])
     if not fresh:
         tqdm.write(f"mjx-infant: no checkpoint in {folders[0].checkpoints}"
@@ -160,5 +195,5 @@ def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.P
     hooks.save(ckpts, state, 0, wall)
     if shard.is_primary():
         for f in folders:
-            f.metrics_file.write_text("")
+            _writing(f, f.metrics_file.write_text, "")
     return state, wall

@@ -1,16 +1,20 @@
 """The develop loop's hooks: the metrics log, checkpoints with the run's results, the progress
-bar, and the stop signal. Only the primary process writes text files and draws the bar; every
-process takes part in each checkpoint (its shards)."""
+bar, the stop signal, and the judge of runs that have failed (a population that is all
+non-finite). Only the primary process writes text files and draws the bar; every process takes
+part in each checkpoint (its shards)."""
 from __future__ import annotations
 
 import json
+import math
 import signal
 
 import jax
 import numpy as np
 from tqdm import tqdm
 
+from mjx_infant import config, experiment
 from mjx_infant.control.rollout import Terms
+from mjx_infant.errors import UsageError
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.loop import Chunk
 from mjx_infant.jobs.runfolder import RunFolder
@@ -21,12 +25,17 @@ class MetricsLog:
     """Appends each iteration's row to every run's `metrics.jsonl`."""
 
     def __init__(self, folders: list[RunFolder]):
+        self._folders = folders
         self._files = [open(f.metrics_file, "a") for f in folders] if shard.is_primary() else []
 
     def after_chunk(self, c: Chunk) -> None:
-        for f, run_rows in zip(self._files, c.rows):
-            f.write("".join(json.dumps(row) + "\n" for row in run_rows))
-            f.flush()
+        for folder, f, run_rows in zip(self._folders, self._files, c.rows):
+            try:
+                f.write("".join(json.dumps(row) + "\n" for row in run_rows))
+                f.flush()
+            except OSError as e:  # a line cut short here is dropped on resume (RunFolder.truncate_metrics)
+                raise UsageError(f"could not append to {folder.metrics_file}: {e.strerror or e}; the run resumes "
+                                 "from its last checkpoint once the disk has room") from None
 
     def close(self) -> None:
         for f in self._files:
@@ -52,14 +61,23 @@ class Checkpointing:
             return
         save(self.ckpts, c.state, c.iteration, c.wall)
         if shard.is_primary():
-            for folder, order, run_rows in zip(self.folders, self.orders, c.rows):
+            for folder, order, run_rows, failure in zip(self.folders, self.orders, c.rows, c.failures):
                 row = run_rows[-1]
-                summary = {"iterations_done": c.iteration, "iterations_total": c.total,
-                           "finished": c.iteration >= c.total, "wall_seconds": c.wall, "best_U": row["best_U"],
+                finished = c.iteration >= c.total and failure is None
+                summary = {"status": "failed" if failure else "done" if finished else "stopped",
+                           "iterations_done": c.iteration, "iterations_total": c.total,
+                           "finished": finished, "wall_seconds": c.wall, "best_U": row["best_U"],
                            "best_U_mean": row["best_U_mean"], "best_U_std": row["best_U_std"],
                            "best_chain": row["best_chain"], "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
                            "best_params": row["best_params"], "stages": list(order)}
-                folder.write_results(summary, row["best_params"])
+                if failure:
+                    summary["reason"] = failure
+                try:
+                    folder.write_results(summary, row["best_params"])
+                except OSError as e:  # the old files stay whole (written atomically)
+                    raise UsageError(f"could not write the results in {folder.path}: {e.strerror or e}; the "
+                                     f"checkpoint of iteration {c.iteration} is saved, so `mjx-infant resume` "
+                                     "rewrites them once the disk has room") from None
 
 
 class Progress:
@@ -110,3 +128,61 @@ class StopSignal:
     def __exit__(self, *exc):
         for s, h in self._old.items():
             signal.signal(s, h)
+
+
+# Config sections whose keys can make the physics blow up, and those that set the gains.
+_PHYSICS = ("floor", "sim", "body", "posture", "episode")
+_GAINS = ("params", "tones")
+
+
+def _changed(cfg: experiment.Config, sections: tuple[str, ...]) -> list[str]:
+    """`key=value` of every key of `sections` that differs from the defaults."""
+    def flat(d, prefix):
+        for k, v in d.items():
+            if isinstance(v, dict):
+                yield from flat(v, f"{prefix}{k}.")
+            else:
+                yield f"{prefix}{k}", v
+
+    ours, base = config.to_dict(cfg), config.to_dict(experiment.Config())
+    mine, theirs = dict(flat({s: ours[s] for s in sections}, "")), dict(flat({s: base[s] for s in sections}, ""))
+    return [f"{k}={v}" for k, v in mine.items() if v != theirs[k]]
+
+
+class NonfiniteGuard:
+    """The loop's judge: a run fails once every rollout of its population has gone non-finite for
+    `limit` iterations in a row (annealing cannot rank candidates that all score the non-finite
+    penalty, so running on only wastes the budget). The failure stays; its reason says when the
+    state went non-finite, which other terms did, and which config keys to suspect."""
+
+    def __init__(self, cfgs: list[experiment.Config], limit: int, control_dt: float):
+        self.cfgs, self.limit, self.control_dt = cfgs, limit, control_dt
+        self._streak = [[] for _ in cfgs]  # rows of the current all-non-finite streak
+        self.failures: list[str | None] = [None] * len(cfgs)
+
+    def __call__(self, rows: list[list[dict]]) -> tuple:
+        for r, run_rows in enumerate(rows):
+            for row in run_rows:
+                if self.failures[r] is not None:
+                    break
+                self._streak[r] = self._streak[r] + [row] if row["nonfinite_min"] >= 1.0 else []
+                if len(self._streak[r]) >= self.limit:
+                    self.failures[r] = self._reason(self.cfgs[r], self._streak[r])
+        return tuple(self.failures)
+
+    def _reason(self, cfg: experiment.Config, streak: list[dict]) -> str:
+        first = streak[0]
+        bad = [k[:-5] for k, v in first.items()
+               if k.endswith("_mean") and k != "nonfinite_mean" and isinstance(v, float) and not math.isfinite(v)]
+        early = first["nonfinite_time_max"] <= 2 * self.control_dt + 1e-9
+        physics = "floor.*, sim.*, body.* (the physics)"
+        gains = "params.*_bounds, tones.stiffness_scale (the gains)"
+        changed = _changed(cfg, _PHYSICS + _GAINS)
+        t0, t1 = first["nonfinite_time_min"], first["nonfinite_time_max"]
+        when = f"at {t0:.3g} s" if f"{t0:.3g}" == f"{t1:.3g}" else f"{t0:.3g}-{t1:.3g} s"
+        return (f"every rollout of the population went non-finite for {len(streak)} iterations in a row "
+                f"(iterations {streak[0]['iteration']}-{streak[-1]['iteration']}); the physics state went "
+                f"non-finite first, {when} into the episode at iteration {first['iteration']}"
+                + (f", and so did {', '.join(bad)}" if bad else ", every other term stayed finite")
+                + f"; suspect keys: {physics + ', then ' + gains if early else gains + ', then ' + physics}"
+                + (f"; changed from the defaults: {', '.join(changed)}" if changed else ""))

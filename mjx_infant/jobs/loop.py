@@ -1,6 +1,7 @@
-"""The develop loop: call the jitted chunk until the schedule ends, a stop is requested, or the
-iterations asked for are done, and tell the hooks after every chunk (as brax's trainers call a
-`progress_fn`). Everything a run writes or shows happens in its hooks (`hooks`)."""
+"""The develop loop: call the jitted chunk until the schedule ends, a stop is requested, the
+iterations asked for are done, or every run has failed, and tell the hooks after every chunk (as
+brax's trainers call a `progress_fn`). Everything a run writes or shows happens in its hooks
+(`hooks`); whether a run has failed is for its `judge` (`hooks.NonfiniteGuard`) to say."""
 from __future__ import annotations
 
 import time
@@ -20,6 +21,7 @@ class Chunk(NamedTuple):
     seconds: float  # this chunk's wall time
     wall: float  # the run's wall time so far
     last: bool  # the loop stops after this chunk
+    failures: tuple  # failures[r]: why run r has failed, or None
 
 
 class Hook(Protocol):
@@ -27,11 +29,13 @@ class Hook(Protocol):
 
 
 def drive(chunk: Callable, state, knobs, *, total: int, stop_at: int, wall: float, to_rows: Callable,
-          hooks: list[Hook], stop_requested: Callable[[], bool]) -> tuple[object, int, bool]:
-    """Runs chunks from `state`; returns (state, iterations done, whether a stop was requested).
-    `to_rows(metrics)` turns a chunk's metrics into rows; `stop_requested()` is asked after each
-    chunk (on every process: it may be a collective)."""
-    it, stopping = int(state.iteration[0]), False
+          judge: Callable[[list], tuple], hooks: list[Hook],
+          stop_requested: Callable[[], bool]) -> tuple[object, int, bool, tuple]:
+    """Runs chunks from `state`; returns (state, iterations done, whether a stop was requested,
+    each run's failure or None). `to_rows(metrics)` turns a chunk's metrics into rows;
+    `judge(rows)` gives each run's failure so far; `stop_requested()` is asked after each chunk
+    (on every process: it may be a collective)."""
+    it, stopping, failures = int(state.iteration[0]), False, ()
     while it < total:
         t0 = time.perf_counter()
         state, m = chunk(state, knobs)
@@ -40,11 +44,13 @@ def drive(chunk: Callable, state, knobs, *, total: int, stop_at: int, wall: floa
         wall += dt
         it = int(state.iteration[0])
         stopping = stop_requested()
-        last = stopping or it >= stop_at
-        event = Chunk(iteration=it, total=total, rows=to_rows(m), metrics=m, state=state, seconds=dt, wall=wall,
-                      last=last)
+        rows = to_rows(m)
+        failures = judge(rows)
+        last = stopping or it >= stop_at or all(f is not None for f in failures)
+        event = Chunk(iteration=it, total=total, rows=rows, metrics=m, state=state, seconds=dt, wall=wall,
+                      last=last, failures=failures)
         for h in hooks:
             h.after_chunk(event)
         if last:
             break
-    return state, it, stopping
+    return state, it, stopping, failures

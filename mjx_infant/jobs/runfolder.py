@@ -2,15 +2,17 @@
 
 A run folder (`runs/README.md` describes each file): `config.yaml` (the resolved config),
 `checkpoints/` (orbax), `checkpoints-broken/` (unreadable steps set aside), `metrics.jsonl` (a
-row per iteration), `summary.json`, `best_params.json`, and what `mjx-infant analyze` adds:
-`figures/`, `report.md`, `gait_metrics.json`. A sweep folder holds `sweep.yaml`, `sweep.json`,
-`points/<name>/` (run folders), `summary.csv` and `comparison.png`.
+row per iteration), `summary.json`, `best_params.json`, `job.log` (details of what went wrong),
+`job.lock` (while a job uses the folder), and what `mjx-infant analyze` adds: `figures/`,
+`report.md`, `gait_metrics.json`. A sweep folder holds `sweep.yaml`, `sweep.json`,
+`points/<name>/` (run folders), `summary.csv`, `comparison.png` and its own `job.lock`.
 """
 from __future__ import annotations
 
 import json
 import os
 import shutil
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,15 +23,35 @@ from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
 from mjx_infant.optim import shard
 
+LOCK = "job.lock"  # in a run folder and in a sweep folder
+
 
 def read_jsonl(path: Path) -> list[dict]:
     return [json.loads(line) for line in Path(path).read_text().splitlines() if line]
 
 
 def _write_atomic(path: Path, text: str) -> None:
+    """Replaces `path` only once the new text is wholly on disk: a full disk leaves the old file."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def append_log(path: Path, text: str) -> None:
+    """Appends a time-stamped entry to a job log; a log that cannot be written is skipped (the
+    one-line message on the terminal has already said what went wrong)."""
+    try:
+        with open(path, "a") as f:
+            f.write(f"--- {time.strftime('%Y-%m-%d %H:%M:%S')} pid {os.getpid()}\n{text.rstrip()}\n")
+    except OSError:
+        pass
 
 
 @dataclass(frozen=True)
@@ -48,11 +70,13 @@ class RunFolder:
     figures = property(lambda self: self.path / "figures")
     report_file = property(lambda self: self.path / "report.md")
     gait_metrics_file = property(lambda self: self.path / "gait_metrics.json")
+    log_file = property(lambda self: self.path / "job.log")
+    lock_file = property(lambda self: self.path / LOCK)
 
     def prepare(self, cfg: experiment.Config) -> None:
         """Creates (or clears) the folder and writes the resolved `config.yaml` (after `check_new`)."""
         if self.path.exists():
-            for f in (self.metrics_file, self.summary_file, self.best_params_file, self.config_file):
+            for f in (self.metrics_file, self.summary_file, self.best_params_file, self.config_file, self.log_file):
                 f.unlink(missing_ok=True)
             shutil.rmtree(self.checkpoints, ignore_errors=True)
         self.path.mkdir(parents=True, exist_ok=True)
@@ -74,16 +98,29 @@ class RunFolder:
     def finished(self) -> bool:
         return self.summary().get("finished", False)
 
+    def failed(self) -> bool:
+        return self.summary().get("status") == "failed"
+
     def truncate_metrics(self, iteration: int) -> None:
-        """Keeps the metrics of iterations before `iteration` (what the checkpoint has done)."""
+        """Keeps the metrics of iterations before `iteration` (what the checkpoint has done). A
+        line cut short (a kill or a full disk mid-write) ends what is kept."""
         if self.metrics_file.exists():
-            keep = [line for line in self.metrics_file.read_text().splitlines()
-                    if line and json.loads(line)["iteration"] < iteration]
-            self.metrics_file.write_text("".join(line + "\n" for line in keep))
+            keep = []
+            for line in self.metrics_file.read_text().splitlines():
+                try:
+                    row = json.loads(line)
+                except ValueError:
+                    break
+                if row["iteration"] < iteration:
+                    keep.append(line)
+            _write_atomic(self.metrics_file, "".join(line + "\n" for line in keep))
 
     def write_results(self, summary: dict, best_params: dict) -> None:
-        self.best_params_file.write_text(json.dumps(best_params, indent=2) + "\n")
+        _write_atomic(self.best_params_file, json.dumps(best_params, indent=2) + "\n")
         _write_atomic(self.summary_file, json.dumps(summary, indent=2) + "\n")
+
+    def log(self, text: str) -> None:
+        append_log(self.log_file, text)
 
 
 @dataclass(frozen=True)
@@ -98,6 +135,7 @@ class SweepFolder:
     points = property(lambda self: self.path / "points")
     summary_file = property(lambda self: self.path / "summary.csv")
     comparison_figure = property(lambda self: self.path / "comparison.png")
+    lock_file = property(lambda self: self.path / LOCK)
 
     def point(self, name: str) -> RunFolder:
         return RunFolder(self.points / name)
@@ -143,9 +181,9 @@ def is_sweep(path) -> bool:
 
 def check_new(folder: Path, overwrite: bool, what: str) -> None:
     """An existing folder is never started again without `overwrite` (checked on every process
-    before any writes one)."""
+    before any writes one). The job's own lock does not count."""
     folder = Path(folder)
-    exists = folder.exists() and any(folder.iterdir())
+    exists = folder.exists() and any(p.name != LOCK for p in folder.iterdir())
     shard.barrier(f"checked {folder}")
     if exists and not overwrite:
         raise UsageError(f"{what} folder {folder} already exists; use `mjx-infant resume {folder}` to continue "

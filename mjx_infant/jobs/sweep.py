@@ -44,8 +44,8 @@ from typing import Callable
 import yaml
 
 from mjx_infant import config, experiment
-from mjx_infant.errors import ConfigError
-from mjx_infant.jobs import develop
+from mjx_infant.errors import ConfigError, UsageError
+from mjx_infant.jobs import develop, lock
 from mjx_infant.jobs.runfolder import SweepFolder, check_new
 from mjx_infant.optim import shard
 
@@ -157,24 +157,33 @@ def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] =
         return 0
     stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
     folder = SweepFolder(Path(sweep_dir) if sweep_dir else Path("runs") / f"sweep-{Path(sweep_path).stem}-{stamp}")
-    check_new(folder.path, overwrite, "sweep")
-    if shard.is_primary():
-        folder.path.mkdir(parents=True, exist_ok=True)
-        shutil.rmtree(folder.points, ignore_errors=True)
-        for p, c in zip(points, cfgs):
-            folder.point(p.name).prepare(c)
-        folder.spec_file.write_text(yaml.safe_dump(dict(spec, base=str(base)), sort_keys=False))
-        index = {"extra_overrides": list(extra), "points": [
-            {"name": p.name, "labels": p.labels, "overrides": list(p.overrides), "group": g,
-             "run_dir": folder.relative(p.name)} for g, idx in enumerate(groups(cfgs)) for p in (points[i] for i in idx)]}
-        folder.index_file.write_text(json.dumps(index, indent=2) + "\n")
-        print(plan_text(points, cfgs))
-    shard.barrier("sweep prepared")
-    return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
+    with lock.held([(folder.lock_file, folder.path)]):
+        check_new(folder.path, overwrite, "sweep")
+        if shard.is_primary():
+            try:
+                _prepare(folder, base, points, cfgs, spec, list(extra))
+            except OSError as e:
+                raise UsageError(f"cannot write to {folder.path}: {e.strerror or e}") from None
+            print(plan_text(points, cfgs))
+        shard.barrier("sweep prepared")
+        return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
+
+
+def _prepare(folder: SweepFolder, base: Path, points: list[SweepPoint], cfgs: list, spec: dict, extra: list) -> None:
+    shutil.rmtree(folder.points, ignore_errors=True)
+    for p, c in zip(points, cfgs):
+        folder.point(p.name).prepare(c)
+    folder.spec_file.write_text(yaml.safe_dump(dict(spec, base=str(base)), sort_keys=False))
+    index = {"extra_overrides": extra, "points": [
+        {"name": p.name, "labels": p.labels, "overrides": list(p.overrides), "group": g,
+         "run_dir": folder.relative(p.name)} for g, idx in enumerate(groups(cfgs)) for p in (points[i] for i in idx)]}
+    folder.index_file.write_text(json.dumps(index, indent=2) + "\n")
 
 
 def resume(sweep_dir, max_iterations: int | None = None, after_group: Callable[[Path], object] | None = None) -> int:
-    return _run(SweepFolder(sweep_dir), fresh=False, max_iterations=max_iterations, after_group=after_group)
+    folder = SweepFolder(sweep_dir)
+    with lock.held([(folder.lock_file, folder.path)]):
+        return _run(folder, fresh=False, max_iterations=max_iterations, after_group=after_group)
 
 
 def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_group) -> int:
@@ -186,18 +195,23 @@ def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_gro
             after_group(folder.path)
         shard.barrier(f"group {g} summarised")
 
-    code = 0
+    def settled(r):  # a failed point stays failed: the sweep goes on with the other groups
+        return r.finished() or r.failed()
+
     for g in range(n_groups):
         runs = [folder.run_folder(p) for p in index if p["group"] == g]
-        if all(r.finished() for r in runs):
+        if all(settled(r) for r in runs):
             continue
         code = develop.run_group([r.path for r in runs], fresh=fresh, max_iterations=max_iterations,
                                  desc=f"group {g + 1}/{n_groups} ({len(runs)} points)")
         summarise(g)
-        if code or not all(r.finished() for r in runs):
+        if code > 1 or not all(settled(r) for r in runs):
             print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `mjx-infant resume {folder.path}`")
             return code
     summarise(n_groups)
+    failed = [p["name"] for p in index if folder.run_folder(p).failed()]
     if shard.is_primary():
-        print(f"sweep done: {len(index)} points in {n_groups} group(s); summary in {folder.summary_file}")
-    return code
+        print(f"sweep done: {len(index)} points in {n_groups} group(s)"
+              + (f", {len(failed)} failed ({', '.join(failed)}: see their summary.json)" if failed else "")
+              + f"; summary in {folder.summary_file}")
+    return 1 if failed else 0
