@@ -174,7 +174,7 @@ class NonfiniteGuard:
         first = streak[0]
         bad = [k[:-5] for k, v in first.items()
                if k.endswith("_mean") and k != "nonfinite_mean" and isinstance(v, float) and not math.isfinite(v)]
-        early = first["nonfinite_time_max"] <= 2 * self.control_dt + 1e-9
+        early = first["nonfinite_time_max"] <= 2 * self.control_dt * (1 + 1e-5)  # times are float32
         physics = "floor.*, sim.*, body.* (the physics)"
         gains = "params.*_bounds, tones.stiffness_scale (the gains)"
         changed = _changed(cfg, _PHYSICS + _GAINS)
