@@ -65,18 +65,23 @@ def bench_mjx(infant: Infant, batch: int, steps: int, repeats: int = 3) -> Row:
     d0 = infant.crawl_data(batch).replace(ctrl=jnp.asarray(ctrl))
     qpos, qvel = jnp.asarray(qpos), jnp.asarray(qvel)
     run = _mjx_runner(infant.mjx_model, d0, steps)
-    t0 = time.perf_counter()
-    out = jax.block_until_ready(run(qpos, qvel))
-    first = time.perf_counter() - t0
+    out, first, best = _timed(run, repeats, qpos, qvel)
     if not np.all(np.isfinite(np.asarray(out))):
         raise FloatingPointError(f"MJX rollout at batch {batch} produced non-finite states")
+    return Row("mjx", batch, steps, best, max(first - best, 0.0))
+
+
+def _timed(f, repeats: int, *args):
+    """(the first call's output, its seconds (compile included), the best of `repeats` more)."""
+    t0 = time.perf_counter()
+    out = jax.block_until_ready(f(*args))
+    first = time.perf_counter() - t0
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        jax.block_until_ready(run(qpos, qvel))
+        jax.block_until_ready(f(*args))
         times.append(time.perf_counter() - t0)
-    best = min(times)
-    return Row("mjx", batch, steps, best, max(first - best, 0.0))
+    return out, first, min(times)
 
 
 def bench_rollout(infant: Infant, cfg: experiment.Config, batch: int, steps: int, repeats: int = 3) -> Row:
@@ -90,15 +95,7 @@ def bench_rollout(infant: Infant, cfg: experiment.Config, batch: int, steps: int
     keys = jax.random.split(jax.random.key(1), batch)
     knobs = experiment.controller(cfg)
     f = jax.jit(jax.vmap(lambda p, k: run(p, k, knobs)))
-    t0 = time.perf_counter()
-    jax.block_until_ready(f(p, keys))
-    first = time.perf_counter() - t0
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        jax.block_until_ready(f(p, keys))
-        times.append(time.perf_counter() - t0)
-    best = min(times)
+    _, first, best = _timed(f, repeats, p, keys)
     return Row(f"closed loop ({'mujoco C' if infant.engine == 'c' else 'mjx'})", batch, (steps // sub) * sub, best,
                max(first - best, 0.0))
 
