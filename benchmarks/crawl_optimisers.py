@@ -3,7 +3,7 @@ search rollouts, on `configs/paper.yaml`'s first stage (tones: alpha/w 0.9, the 
 unfrozen one after another, reflex off) from its untrained start, at a CPU size.
 
     python benchmarks/crawl_optimisers.py [--population 8] [--iterations 20] [--seconds 1] [--seeds 3]
-                                          [--optimisers chains chains+sel walkers+sel cma_es snes open_es]
+                                          [--optimisers walkers chains chains+sel tempering cma_es snes open_es]
 
 Each optimiser runs the develop program itself (`optim.programs`), as `mjx-infant develop` would:
 the annealer's modes evaluate each chain twice per iteration (the paired noise protocol), an
@@ -45,8 +45,8 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=20, help="annealer iterations (strategies get twice as many)")
     ap.add_argument("--seconds", type=float, default=1.0)
     ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--optimisers", nargs="+", default=["chains", "chains+sel", "walkers+sel", "cma_es", "snes",
-                                                         "open_es"])
+    ap.add_argument("--optimisers", nargs="+", default=["walkers", "chains", "chains+sel", "tempering", "cma_es",
+                                                         "snes", "open_es"])
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     common = [f"anneal.population={args.population}", f"episode.seconds={args.seconds}", "schedule.order=[tones]",

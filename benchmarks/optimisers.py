@@ -1,13 +1,14 @@
 """The annealer's modes against evosax's strategies on standard functions in [0, 1]^36, at equal evaluations.
 
     python benchmarks/optimisers.py [--dims 36] [--population 16 256] [--iterations 700] [--seeds 5]
-                                    [--functions sphere rosenbrock rastrigin ackley noisy_sphere] [--out FILE]
+                                    [--functions sphere rosenbrock rastrigin ackley noisy_sphere] [--t0 1.0]
+                                    [--optimisers walkers chains chains+sel tempering SA CMA_ES SNES OpenES] [--out FILE]
 
 Every optimiser starts from the centre of the normalised box with the same initial step
 (`configs/paper.yaml`'s sigma0, 0.08) and sees the same box (evosax's points are clipped into it
 before evaluation; the annealer reflects). The annealer runs with `configs/paper.yaml`'s settings
 (t0 1, cooling 0.995) and `AnnealConfig`'s defaults for the rest, driven by init/ask/tell as
-`optim/develop.py` drives it; `MODE+sel` is that mode with `anneal.selection` 1 (resampling
+`optim/develop.py` drives it; `chains+sel` is `chains` with `anneal.selection` 1 (resampling
 toward the winners). Each function has its optimum at an interior point c off the centre,
 x -> z = L (x - c) with L the usual domain's width. `noisy_sphere` is the sphere whose optimum each
 evaluation displaces by N(0, (0.01)^2 I) in unit coordinates (like a rollout's random initial
@@ -81,11 +82,11 @@ def objective(name, n):
     return cost, true
 
 
-def annealer_run(optimiser, name, n, P, iters):
+def annealer_run(optimiser, name, n, P, iters, t0=1.0):
     """(jit(seeds -> the best's true value after each iteration), evaluations per iteration).
-    `optimiser`: an annealer mode, or MODE+sel for that mode with `anneal.selection` 1."""
+    `optimiser`: an annealer mode, or chains+sel for `chains` with `anneal.selection` 1."""
     mode, _, sel = optimiser.partition("+")
-    a = AnnealConfig(population=P, mode=mode, t0=1.0, cooling=0.995, sigma0=0.08, selection=1.0 if sel else 0.0)
+    a = AnnealConfig(population=P, mode=mode, t0=t0, cooling=0.995, sigma0=0.08, selection=1.0 if sel else 0.0)
     annealer = anneal.Annealer(pop_size=P, num_dims=n, mode=mode, ladder_ratio=a.ladder_ratio, rungs=a.rungs)
     params = sa_params(a)
     cost, true = objective(name, n)
@@ -111,7 +112,8 @@ def annealer_run(optimiser, name, n, P, iters):
     return jax.jit(jax.vmap(run)), P * (1 + paired)
 
 
-def evosax_run(strategy_name, name, n, P, iters):
+def evosax_run(strategy_name, name, n, P, iters, t0=None):
+    del t0  # the strategies' own settings
     from evosax import algorithms
     cost, true = objective(name, n)
     noisy = FUNCTIONS[name][2]
@@ -163,12 +165,14 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=700)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--functions", nargs="+", default=list(FUNCTIONS), choices=list(FUNCTIONS))
-    ap.add_argument("--optimisers", nargs="+", default=["chains", "chains+sel", "walkers", "walkers+sel", "tempering",
+    ap.add_argument("--optimisers", nargs="+", default=["walkers", "chains", "chains+sel", "tempering",
                                                          "SA", "CMA_ES", "SNES", "OpenES"])
+    ap.add_argument("--t0", type=float, default=1.0, help="the annealer's initial temperature (configs/paper.yaml's)")
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
     n = args.dims
-    table = Table(f"Machine: {bench.machine()}. {n} dimensions, {args.iterations} annealer iterations, {args.seeds} "
+    table = Table(f"Machine: {bench.machine()}. {n} dimensions, {args.iterations} annealer iterations (t0 {args.t0}), "
+                  f"{args.seeds} "
                   "seeds: median [IQR] of the final best's true value; median evaluations to 1 % of the start value.",
                   "", "| function | population | optimiser | final best | evaluations to 1 % | seconds |",
                   "|---|---:|---|---|---:|---:|")
@@ -178,7 +182,7 @@ def main() -> None:
         for P in args.population:
             for opt in args.optimisers:
                 make = annealer_run if opt.partition("+")[0] in anneal.MODES else evosax_run
-                run, evals = make(opt, name, n, P, args.iterations)
+                run, evals = make(opt, name, n, P, args.iterations, args.t0)
                 t0 = time.perf_counter()
                 curves = jax.block_until_ready(run(seeds))
                 med, q1, q3, to_1pc = summarise(curves, evals, start)

@@ -1,14 +1,16 @@
 # The paper's setting (section 4.1, 5): the four developmental stages in order, alpha >> beta, then
 # alpha ~ beta, then alpha << beta, then the bipedal stage that raises the eyes; nominal swing
 # 0.25 s; SA over gains, phase offsets and the torso twist from an untrained start (the middle of
-# the bounds: all limbs in phase at pi, moderate gains). Sized for one GPU: 4096 chains x 3 s.
+# the bounds: all limbs in phase at pi, moderate gains). Sized for one GPU: 4096 walkers x 3 s.
+# The walkers are population annealing, SA's population form (docs/annealing.md); `mode: chains`
+# runs 4096 independent SA chains instead.
 episode:
   seconds: 3.0
 gait:
   swing_duration: 0.25
 anneal:
   population: 4096
-  mode: chains
+  mode: walkers
   t0: 1.0
   cooling: 0.995
   sigma0: 0.08

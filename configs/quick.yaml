@@ -1,5 +1,5 @@
 # A small developmental run that finishes on 2 CPU cores in under 3 minutes, compile included:
-# the README's main job. 8 SA chains, 1 s episodes, the paper's four stages of 5 iterations each.
+# the README's main job. 8 annealing walkers, 1 s episodes, the paper's four stages of 5 iterations each.
 episode:
   seconds: 1.0
 anneal:

@@ -122,8 +122,7 @@ def space(cfg: Config) -> Space:
 # (`static_signature`) share one program.
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.cooling", "anneal.t_min", "anneal.sigma0", "anneal.sigma_min",
            "anneal.sigma_max", "anneal.target_accept", "anneal.adapt_rate", "anneal.reheat", "anneal.selection",
-           "anneal.initial",
-           "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
+           "anneal.ess", "anneal.initial", "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
 
 
 def knobs(cfg: Config, sp: Space) -> DevelopKnobs:

@@ -82,7 +82,7 @@ def test_rastrigin_finds_global_basin():
 @pytest.mark.parametrize("delta,temperature", [(1.0, 1.0), (0.5, 0.25)])
 def test_metropolis_acceptance_frequency(delta, temperature):
     P, rounds = 20000, 5
-    annealer = Annealer(pop_size=P, num_dims=1)
+    annealer = Annealer(pop_size=P, num_dims=1, mode="chains")
     params = params_for(annealer, t0=temperature, cooling=1.0, adapt_rate=0.0)
     state = init(annealer, jax.random.key(3), jnp.full(1, 0.5), jnp.zeros(P), params)
     count = 0
@@ -99,7 +99,7 @@ def test_metropolis_acceptance_frequency(delta, temperature):
 
 def test_metropolis_edge_cases():
     P = 6
-    annealer = Annealer(pop_size=P, num_dims=2)
+    annealer = Annealer(pop_size=P, num_dims=2, mode="chains")
     params = params_for(annealer, t0=1e-3)
     f0 = jnp.array([0.0, 0.0, 0.0, 0.0, jnp.inf, jnp.nan])
     state = init(annealer, jax.random.key(4), jnp.full(2, 0.5), f0, params)
@@ -171,22 +171,15 @@ def _random_tells(annealer, params, reheat_at, reheat_mask, n=6):
     return state
 
 
-def test_walkers_share_temperature_and_chains_do_not():
+def test_chains_cool_and_reheat_on_their_own():
     P, t0, cool, heat = 8, 2.0, 0.9, 3.0
-    reheat_mask = jnp.arange(P) < 3  # asks to reheat only three members
-    for mode in ("walkers", "chains"):
-        annealer = Annealer(pop_size=P, num_dims=3, mode=mode)
-        params = params_for(annealer, t0=t0, cooling=cool, reheat=heat, adapt_rate=0.2)
-        state = _random_tells(annealer, params, reheat_at=2, reheat_mask=reheat_mask)
-        T, sigma = np.asarray(state.temperature), np.asarray(state.sigma)
-        if mode == "walkers":
-            np.testing.assert_allclose(T, t0 * cool ** 6 * heat, rtol=1e-5)  # one temperature, reheated once
-            assert np.all(T == T[0]) and np.all(sigma == sigma[0])
-        else:
-            np.testing.assert_allclose(T, t0 * cool ** 6 * np.where(reheat_mask, heat, 1.0), rtol=1e-5)
-    # reheat=True in "chains" reheats every chain
-    annealer = Annealer(pop_size=P, num_dims=3)
-    params = params_for(annealer, t0=t0, cooling=cool, reheat=heat)
+    reheat_mask = jnp.arange(P) < 3  # reheats only three chains
+    annealer = Annealer(pop_size=P, num_dims=3, mode="chains")
+    params = params_for(annealer, t0=t0, cooling=cool, reheat=heat, adapt_rate=0.2)
+    state = _random_tells(annealer, params, reheat_at=2, reheat_mask=reheat_mask)
+    np.testing.assert_allclose(np.asarray(state.temperature), t0 * cool ** 6 * np.where(reheat_mask, heat, 1.0),
+                               rtol=1e-5)
+    # reheat=True reheats every chain
     state = _random_tells(annealer, params, reheat_at=0, reheat_mask=True, n=1)
     np.testing.assert_allclose(np.asarray(state.temperature), t0 * heat * cool, rtol=1e-6)
     # the floor t_min
@@ -195,18 +188,79 @@ def test_walkers_share_temperature_and_chains_do_not():
     np.testing.assert_allclose(np.asarray(state.temperature), 0.05, rtol=1e-6)
 
 
+def _walkers_tell(f0, t0, heat=False, **kw):
+    """One "walkers" tell in which no proposal is accepted (f_new = inf), so only the temperature
+    step and its resampling move the states; aux "source" records where each state came from."""
+    P = len(f0)
+    annealer = Annealer(pop_size=P, num_dims=1, mode="walkers")
+    params = params_for(annealer, t0=t0, adapt_rate=0.2, **kw)
+    x0 = jnp.linspace(0.0, 1.0, P)[:, None]
+    state = init(annealer, jax.random.key(3), x0, jnp.asarray(f0, jnp.float32), params, aux0={"source": jnp.arange(P)})
+    state, x_new = ask(annealer, state, params)
+    return tell(annealer, state, x_new, jnp.full(P, jnp.inf), params, heat, aux_new={"source": jnp.full(P, -1)})
+
+
+def test_walkers_temperature_step_keeps_the_target_ess():
+    """Population annealing: T drops by the largest step whose reweighting exp(-d beta (f - min f))
+    keeps an ESS of `ess` * P, and the walkers are resampled with exactly those weights."""
+    P, T, ess = 400, 0.5, 0.5
+    f0 = np.asarray(jax.random.uniform(jax.random.key(5), (P,), maxval=2.0), np.float64)
+    out = _walkers_tell(f0, T, cooling=1.0, ess=ess)
+    new_t = np.asarray(out.temperature)
+    assert np.all(new_t == new_t[0]) and np.all(np.asarray(out.sigma) == np.asarray(out.sigma)[0])  # shared
+    db = 1.0 / new_t[0] - 1.0 / T
+    w = np.exp(-db * (f0 - f0.min()))
+    assert w.sum() ** 2 / (w ** 2).sum() == pytest.approx(ess * P, rel=1e-3)  # on the target
+    copies = np.bincount(np.asarray(out.aux["source"]), minlength=P)
+    expected = P * w / w.sum()
+    assert np.all((copies >= np.floor(expected) - 1e-3) & (copies <= np.ceil(expected) + 1e-3))
+    assert (copies == 0).sum() > P // 10  # it does select
+    np.testing.assert_array_equal(np.asarray(out.f), f0.astype(np.float32)[np.asarray(out.aux["source"])])
+    np.testing.assert_array_equal(np.asarray(out.best_f), f0.astype(np.float32))  # each keeps its own best
+
+
+def test_walkers_temperature_step_bounds():
+    # equal costs keep every weight equal, so any step keeps the ESS: T halves, the largest step
+    np.testing.assert_allclose(np.asarray(_walkers_tell(np.ones(8), 0.5).temperature), 0.25, rtol=1e-6)
+    out = _walkers_tell(np.ones(8), 0.5, True, reheat=3.0)  # reheated first, then halved
+    np.testing.assert_allclose(np.asarray(out.temperature), 0.75, rtol=1e-6)
+    np.testing.assert_array_equal(np.asarray(out.aux["source"]), np.arange(8))  # equal weights: no one moves
+    # one walker far below the rest: the ESS allows almost no step, and the schedule's cooling is the floor
+    out = _walkers_tell(np.r_[0.0, np.full(7, 1e3)], 1.0, cooling=0.9)
+    np.testing.assert_allclose(np.asarray(out.temperature), 0.9, rtol=1e-6)
+    # and t_min holds
+    np.testing.assert_allclose(np.asarray(_walkers_tell(np.ones(8), 0.5, t_min=0.3).temperature), 0.3, rtol=1e-6)
+
+
+def test_walkers_descend_a_sphere_as_fast_as_an_evolution_strategy():
+    """36-D sphere, 16 walkers, the benchmark's settings: 1 % of the start value within 183 iterations
+    (3 x CMA-ES's 976 evaluations, docs/benchmarks.md) on every seed; 16 independent chains, whose
+    best can only progress as fast as one (1+1) walk, are far from it."""
+    cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
+    start = float(cost(jnp.full(36, 0.5)))
+    base = dict(t0=1.0, cooling=0.995, sigma0=0.08, sigma_min=0.005, sigma_max=0.3, adapt_rate=0.3, t_min=1e-3)
+    for seed in range(3):
+        best = {}
+        for mode in ("walkers", "chains"):
+            annealer = Annealer(pop_size=16, num_dims=36, mode=mode)
+            state = make_run(annealer, params_for(annealer, **base), cost, 183)(jax.random.key(seed), jnp.full(36, 0.5))
+            best[mode] = float(Annealer.best(state)[1])
+        assert best["walkers"] < 0.01 * start, (seed, best, start)
+        assert best["chains"] > 0.05 * start, (seed, best, start)
+
+
 def test_tempering_ladder():
     P, ratio = 5, 2.0
     annealer = Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=ratio)
-    ladder = ratio ** np.arange(P)
+    ladder = ratio ** -np.arange(P)  # rung 0 at the schedule's temperature, the others below it
     params = params_for(annealer, t0=0.5, cooling=0.9, reheat=4.0)
     state = init(annealer, jax.random.key(11), jnp.full(3, 0.5), jnp.zeros(P), params)
     np.testing.assert_allclose(np.asarray(state.temperature), 0.5 * ladder, rtol=1e-6)
     state = _random_tells(annealer, params, reheat_at=1, reheat_mask=True)
     np.testing.assert_allclose(np.asarray(state.temperature), 0.5 * 0.9 ** 6 * 4.0 * ladder, rtol=1e-5)
-    params = params_for(annealer, t0=1.0, cooling=0.1, t_min=0.05)  # the floor holds the base, not each rung
-    state = _random_tells(annealer, params, reheat_at=-1, reheat_mask=False, n=4)
-    np.testing.assert_allclose(np.asarray(state.temperature), 0.05 * ladder, rtol=1e-5)
+    params = params_for(annealer, t0=1.0, cooling=0.5, t_min=0.05)  # the floor holds every rung
+    state = _random_tells(annealer, params, reheat_at=-1, reheat_mask=False, n=2)
+    np.testing.assert_allclose(np.asarray(state.temperature), np.maximum(0.25 * ladder, 0.05), rtol=1e-5)
 
 
 def _exchange_step(P, f0, iteration):
@@ -219,25 +273,25 @@ def _exchange_step(P, f0, iteration):
     state, x_new = ask(annealer, state, params)
     new = tell(annealer, state, x_new, jnp.full(P, jnp.inf), params)
     assert not np.any(np.asarray(new.accepted))
-    np.testing.assert_allclose(np.asarray(new.temperature), 10.0 ** np.arange(P), rtol=1e-6)  # rungs keep theirs
+    np.testing.assert_allclose(np.asarray(new.temperature), 10.0 ** -np.arange(P), rtol=1e-6)  # rungs keep theirs
     return np.asarray(x0), np.asarray(new.x), np.asarray(new.f)
 
 
 def test_tempering_exchange():
-    # the hotter rung (1) holds a much lower cost: (f0 - f1)(1/T0 - 1/T1) = 100 * 0.9 > 0, probability 1
-    x0, x, f = _exchange_step(2, [100.0, 0.0], iteration=0)
-    np.testing.assert_array_equal(x, x0[::-1])
-    np.testing.assert_array_equal(f, [0.0, 100.0])
-    # the colder rung holds the lower cost by far: probability exp(-90), no exchange
+    # the hotter rung (0) holds a much lower cost: (f0 - f1)(1/T0 - 1/T1) = -100 * -9 > 0, probability 1
     x0, x, f = _exchange_step(2, [0.0, 100.0], iteration=0)
+    np.testing.assert_array_equal(x, x0[::-1])
+    np.testing.assert_array_equal(f, [100.0, 0.0])
+    # the colder rung holds the lower cost by far: probability exp(-900), no exchange
+    x0, x, f = _exchange_step(2, [100.0, 0.0], iteration=0)
     np.testing.assert_array_equal(x, x0)
     # odd iterations pair (1, 2), (3, 4): rung 0 keeps its state, the others swap
-    x0, x, f = _exchange_step(5, [100.0, 100.0, 0.0, 100.0, 0.0], iteration=1)
-    np.testing.assert_array_equal(f, [100.0, 0.0, 100.0, 0.0, 100.0])
+    x0, x, f = _exchange_step(5, [0.0, 0.0, 100.0, 0.0, 100.0], iteration=1)
+    np.testing.assert_array_equal(f, [0.0, 100.0, 0.0, 100.0, 0.0])
     np.testing.assert_array_equal(x, x0[[0, 2, 1, 4, 3]])
     # even iterations pair (0, 1), (2, 3); rung 4 has no partner
-    x0, x, f = _exchange_step(5, [100.0, 0.0, 100.0, 0.0, -5.0], iteration=2)
-    np.testing.assert_array_equal(f, [0.0, 100.0, 0.0, 100.0, -5.0])
+    x0, x, f = _exchange_step(5, [0.0, 100.0, 0.0, 100.0, 105.0], iteration=2)
+    np.testing.assert_array_equal(f, [100.0, 0.0, 100.0, 0.0, 105.0])
     np.testing.assert_array_equal(x, x0[[1, 0, 3, 2, 4]])
 
 
@@ -270,8 +324,8 @@ def test_recost_replaces_costs_and_changes_acceptance():
 # --- PyTrees, jit, vmap ----------------------------------------------------------------------------
 
 def test_static_strategy_and_vmapped_sweep():
-    annealer = Annealer(pop_size=4, num_dims=3)
-    assert hash(annealer) == hash(Annealer(pop_size=4, num_dims=3))
+    annealer = Annealer(pop_size=4, num_dims=3, mode="chains")
+    assert hash(annealer) == hash(Annealer(pop_size=4, num_dims=3, mode="chains"))
     with pytest.raises(ValueError):
         Annealer(pop_size=4, num_dims=3, mode="swarm")
     params = annealer.default_params()
@@ -324,7 +378,7 @@ def _noisy_run(paired, noisy, seed):
     keys (the documented protocol), else compared with their stored costs. Returns the mean
     acceptance, the population's best, its stored cost and its mean over 8 fresh keys."""
     P, iters = 16, 700
-    annealer = Annealer(pop_size=P, num_dims=N_NOISY)
+    annealer = Annealer(pop_size=P, num_dims=N_NOISY, mode="chains")
     params = params_for(annealer, t0=0.01, cooling=0.995, sigma0=0.08)
     key = jax.random.key(seed)
     cost = noisy_sphere if noisy else (lambda x, keys: true_value(x))
@@ -369,14 +423,14 @@ def test_tempering_ladder_is_bounded_at_any_population():
     params = params_for(annealer, t0=1.0, cooling=0.995, reheat=3.0)
     state = init(annealer, jax.random.key(15), jnp.full(3, 0.5), jnp.zeros(P), params)
     T = np.asarray(state.temperature)
-    assert np.all(np.isfinite(T)) and T.max() == pytest.approx(ratio ** (rungs - 1), rel=1e-6)
-    np.testing.assert_allclose(T, ratio ** (np.arange(P) % rungs), rtol=1e-6)  # replicas of one ladder
+    assert np.all(np.isfinite(T)) and T.max() == 1.0 and T.min() == pytest.approx(ratio ** -(rungs - 1), rel=1e-6)
+    np.testing.assert_allclose(T, ratio ** -(np.arange(P) % rungs), rtol=1e-6)  # replicas of one ladder
     for k in range(3):  # reheated at every tell: still finite, still the same ladder
         state, x_new = ask(annealer, state, params)
         state = tell(annealer, state, x_new, jax.random.normal(jax.random.key(k), (P,)), params, True)
     T = np.asarray(state.temperature)
     assert np.all(np.isfinite(T))
-    np.testing.assert_allclose(T / T[0], ratio ** (np.arange(P) % rungs), rtol=1e-5)
+    np.testing.assert_allclose(T / T[0], ratio ** -(np.arange(P) % rungs), rtol=1e-5)
     with pytest.raises(ValueError, match="finite"):
         Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=1e6, rungs=8)
 
@@ -388,15 +442,14 @@ def test_exchange_stays_inside_a_replica():
     params = params_for(annealer, t0=1.0, cooling=1.0)
     x0 = jnp.stack([jnp.full(2, 0.1 * (i + 1)) for i in range(4)])
     state = init(annealer, jax.random.key(16), x0, jnp.array([100.0, 100.0, 0.0, 100.0]), params)
-    np.testing.assert_allclose(np.asarray(state.temperature), [1.0, 10.0, 1.0, 10.0], rtol=1e-6)
-    for it, want in ((1, [100.0, 100.0, 0.0, 100.0]), (0, [100.0, 100.0, 0.0, 100.0])):
-        s, x_new = ask(annealer, state._replace(iteration=jnp.asarray(it, jnp.int32)), params)
-        np.testing.assert_array_equal(np.asarray(tell(annealer, s, x_new, jnp.full(4, jnp.inf), params).f), want)
-    # inside a replica it does exchange: member 3 (hot) holds the low cost at even iterations
-    state = state._replace(f=jnp.array([100.0, 0.0, 100.0, 0.0]))
+    np.testing.assert_allclose(np.asarray(state.temperature), [1.0, 0.1, 1.0, 0.1], rtol=1e-6)
+    s, x_new = ask(annealer, state._replace(iteration=jnp.asarray(1, jnp.int32)), params)
+    np.testing.assert_array_equal(np.asarray(tell(annealer, s, x_new, jnp.full(4, jnp.inf), params).f),
+                                  [100.0, 100.0, 0.0, 100.0])
+    # inside a replica it does exchange (even iterations): member 2's low cost moves to its colder rung 3
     s, x_new = ask(annealer, state, params)
     np.testing.assert_array_equal(np.asarray(tell(annealer, s, x_new, jnp.full(4, jnp.inf), params).f),
-                                  [0.0, 100.0, 0.0, 100.0])
+                                  [100.0, 100.0, 100.0, 0.0])
 
 
 def test_population_best_skips_nan():
@@ -411,13 +464,12 @@ def test_population_best_skips_nan():
     assert np.isnan(float(f)) and int(Annealer.best_index(jnp.full(4, jnp.nan))) == 0
 
 
-@pytest.mark.parametrize("mode", ["chains", "walkers"])
-def test_selection_resamples_by_boltzmann_weight(mode):
+def test_selection_resamples_by_boltzmann_weight():
     """Systematic resampling: member j's state goes to floor or ceil of P w_j members, with
     w_j = exp(-s (f_j - min f) / T) normalised, and travels with its point, step size and aux;
     every member's best stays its own. Proposals that cannot be accepted isolate the step."""
     P, T, s = 400, 0.5, 2.0
-    annealer = Annealer(pop_size=P, num_dims=1, mode=mode)
+    annealer = Annealer(pop_size=P, num_dims=1, mode="chains")
     params = params_for(annealer, t0=T, cooling=1.0, selection=s, adapt_rate=0.0)
     f0 = jax.random.uniform(jax.random.key(5), (P,), maxval=2.0)
     x0 = jnp.linspace(0.0, 1.0, P)[:, None]
@@ -438,7 +490,7 @@ def test_selection_resamples_by_boltzmann_weight(mode):
 
 
 def test_selection_zero_is_the_independent_chains_bit_for_bit():
-    annealer = Annealer(pop_size=8, num_dims=5)
+    annealer = Annealer(pop_size=8, num_dims=5, mode="chains")
     cost = lambda x: jnp.sum((x - 0.3) ** 2, -1)  # noqa: E731
     a = make_run(annealer, params_for(annealer), cost, 50)(jax.random.key(4), jnp.full(5, 0.5))
     b = make_run(annealer, params_for(annealer, selection=0.0), cost, 50)(jax.random.key(4), jnp.full(5, 0.5))
@@ -450,7 +502,7 @@ def test_selection_zero_is_the_independent_chains_bit_for_bit():
 def test_selection_speeds_a_smooth_descent():
     """On a 36-D sphere at 16 chains, following the winners reaches a lower best in 300 iterations
     on every seed (docs/benchmarks.md measures how much faster)."""
-    annealer = Annealer(pop_size=16, num_dims=36)
+    annealer = Annealer(pop_size=16, num_dims=36, mode="chains")
     cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
     base = dict(t0=1.0, cooling=0.995, sigma0=0.08, sigma_min=0.005, sigma_max=0.3)
     for seed in range(3):
@@ -461,12 +513,13 @@ def test_selection_speeds_a_smooth_descent():
         assert selected < 0.5 * independent, seed
 
 
-def test_selection_is_refused_in_tempering():
+def test_selection_is_refused_outside_chains():
     import mjx_infant
     from mjx_infant.errors import ConfigError
 
-    with pytest.raises(ConfigError, match="anneal.selection"):
-        mjx_infant.load(None, ["anneal.mode=tempering", "anneal.selection=1"])
+    for mode in ("tempering", "walkers"):
+        with pytest.raises(ConfigError, match=f"anneal.selection 1.0 must be 0 with anneal.mode {mode}"):
+            mjx_infant.load(None, [f"anneal.mode={mode}", "anneal.selection=1"])
 
 
 # --- the develop program on a noisy objective -------------------------------------------------------

@@ -13,7 +13,8 @@ episode:
   seconds: 5.0
 anneal:
   population: 8
-  mode: chains
+  mode: chains          # independent chains: each seed's 8 chains are 8 restarts (results/REPORT.md)
+  adapt_rate: 0.05      # the rate the committed results ran with (the default is 0.3 since)
   t0: 1.0
   cooling: 0.97
   sigma0: 0.08

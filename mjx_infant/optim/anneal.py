@@ -33,9 +33,11 @@ One iteration, for each of the P members of the population:
   member's best stays its own. At T of the order of the cost's spread it keeps diversity; as T
   cools it concentrates the search around the best states, which on smooth costs multiplies the
   chains' progress per evaluation (docs/benchmarks.md). The chains are then no longer independent
-  restarts. Not in "tempering", whose ladder keeps each rung's distribution by exchange instead.
-- Cool geometrically, T <- max(T * cooling, t_min); `tell(..., reheat=True)` multiplies T by
-  `params.reheat` first.
+  restarts. Used in "chains" only (the other modes ignore it, and the config refuses it there):
+  "walkers" resample by their own temperature step, and "tempering"'s ladder keeps each rung's
+  distribution by exchange instead.
+- Cool: geometrically in "chains" and "tempering", T <- max(T * cooling, t_min), adaptively in
+  "walkers" (below); `tell(..., reheat=True)` multiplies T by `params.reheat` first.
 - Adapt the step size multiplicatively toward the target acceptance rate,
   sigma <- clip(sigma * exp(adapt_rate * (accepted - target_accept)), sigma_min, sigma_max).
   In expectation log sigma drifts by adapt_rate * (P(accept) - target_accept), so it settles
@@ -43,27 +45,40 @@ One iteration, for each of the P members of the population:
 
 Modes (`Annealer.mode`):
 
-- "chains" (default): P independent annealing chains, each with its own temperature and step
-  size (they start equal and stay equal unless reheated separately: `reheat` may be a (P,) mask).
-  Each chain's Metropolis test compares a proposal with that chain's own current cost, and the
-  chains' spread over the box is the population's spread for free: P independent restarts, with
-  no extra evaluations, that show whether the runs agree on an optimum. That is why it is the
-  default.
-- "walkers": P walkers that share one annealing schedule: one temperature for all, cooled (and
-  reheated) together, and one step size adapted on the population's mean acceptance (a P times
-  less noisy estimate than one chain's flag). Each walker still tests proposals against its own
-  current cost. The arrays stay (P,), with equal entries.
-- "tempering": parallel tempering (replica exchange) on a bounded ladder. The population is
-  split into replicas of `rungs` consecutive members; member i sits on rung r = i mod rungs and
-  runs at T * ladder_ratio**r, so each replica spans T to T * ladder_ratio**(rungs - 1) whatever
-  the population size (a ladder over all P members would overflow float32 from a few hundred
-  members on). The base temperature T cools (never below t_min) and the ladder follows it. Step
-  sizes adapt per member. After each Metropolis step, neighbouring rungs (r, r+1) of the same
-  replica propose to exchange states, pairs starting at even members on even iterations and at
-  odd ones on odd iterations, accepted with probability min(1, exp((f_i - f_j) (1/T_i - 1/T_j))),
-  which keeps every rung's Boltzmann distribution. States (x and f) move; temperatures stay with
-  the rungs. `best_x`/`best_f` are kept per member and updated after the exchange, so best_f <= f
-  after every tell, and the population's best (`Annealer.best`) is unaffected by the exchange.
+- "walkers" (default): population annealing (Hukushima & Iba 2003; Machta 2010), with the
+  temperature steps chosen by the population (as adaptive-tempering SMC samplers choose them). P
+  walkers share one temperature and one step size, adapted on the population's mean acceptance
+  (a P times less noisy estimate than one chain's flag). After each Metropolis step the inverse
+  temperature rises by the largest step d beta whose reweighting exp(-d beta (f_i - min f)) keeps
+  an effective sample size (sum w)^2 / sum w^2 of `params.ess` * P (0.5 P by default), but never
+  by less than the cooling schedule's step and never so much that T more than halves; then the
+  walkers are resampled with those weights (systematic resampling, as in selection above). So T
+  falls as fast as the population's spread of costs allows and no faster: a population whose
+  costs are spread over 10 cools slowly, one whose costs differ by 0.01 (a flat landscape, or a
+  population that has converged) cools fast, whatever the objective's units. With resampling the
+  walkers follow their winners, which makes the population's descent much faster than that of
+  independent chains (docs/benchmarks.md: on a 36-D sphere at 16 members, 1,440 evaluations to
+  1 % of the start against CMA-ES's 976 and independent chains' 11,344). The members are then
+  not independent restarts, and each member's `best_x` is its slot's best, not one lineage's.
+- "chains": P independent annealing chains, each with its own temperature and step size (they
+  start equal and stay equal unless reheated separately: `reheat` may be a (P,) mask). Each
+  chain's Metropolis test compares a proposal with that chain's own current cost, and the chains'
+  spread over the box is the population's spread for free: P independent restarts, with no extra
+  evaluations, that show whether the runs agree on an optimum. The stage-order study uses them
+  for that reason (configs/study/base.yaml).
+- "tempering": parallel tempering (replica exchange) on a bounded ladder that hangs below the
+  annealing temperature. The population is split into replicas of `rungs` consecutive members;
+  member i sits on rung r = i mod rungs and runs at max(T / ladder_ratio**r, t_min), so each
+  replica spans T down to T / ladder_ratio**(rungs - 1) whatever the population size (a ladder
+  over all P members would overflow float32 from a few hundred members on). T, the hottest rung,
+  cools geometrically (never below t_min) and the ladder follows it; the colder rungs sample now
+  what the schedule would reach only later. Step sizes adapt per member. After each Metropolis
+  step, neighbouring rungs (r, r+1) of the same replica propose to exchange states, pairs
+  starting at even members on even iterations and at odd ones on odd iterations, accepted with
+  probability min(1, exp((f_i - f_j) (1/T_i - 1/T_j))), which keeps every rung's Boltzmann
+  distribution. States (x and f) move; temperatures stay with the rungs. `best_x`/`best_f` are
+  kept per member and updated after the exchange, so best_f <= f after every tell, and the
+  population's best (`Annealer.best`) is unaffected by the exchange.
 
 When the objective's weights change between stages, `recost` replaces the current (and best)
 costs with ones the caller recomputes from stored terms, so the next Metropolis test compares
@@ -96,7 +111,7 @@ import jax
 import jax.numpy as jnp
 from jax.typing import ArrayLike
 
-MODES = ("chains", "walkers", "tempering")
+MODES = ("walkers", "chains", "tempering")
 
 
 class SAParams(NamedTuple):
@@ -112,6 +127,7 @@ class SAParams(NamedTuple):
     adapt_rate: jax.Array  # step-size adaptation rate; 0 keeps sigma fixed
     reheat: jax.Array  # temperature multiplier applied by `tell(..., reheat=True)`
     selection: jax.Array = 0.0  # strength of the resampling after each Metropolis step; 0: none
+    ess: jax.Array = 0.5  # "walkers": the effective sample size each temperature step keeps, over P
 
 
 class SAState(NamedTuple):
@@ -158,8 +174,8 @@ class Annealer:
 
     pop_size: int
     num_dims: int
-    mode: str = "chains"
-    ladder_ratio: float = 1.5  # "tempering": rung r runs at T * ladder_ratio**r
+    mode: str = "walkers"
+    ladder_ratio: float = 1.5  # "tempering": rung r runs at T / ladder_ratio**r
     rungs: int = 8  # "tempering": rungs per replica of the ladder
     accept_decay: float = 0.95  # EMA factor of `accept_rate` (a window of about 20 iterations)
 
@@ -181,26 +197,57 @@ class Annealer:
         return SAParams(t0=jnp.asarray(1.0), cooling=jnp.asarray(0.995), t_min=jnp.asarray(1e-6),
                         sigma0=jnp.asarray(0.1), sigma_min=jnp.asarray(1e-4), sigma_max=jnp.asarray(0.5),
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
-                        reheat=jnp.asarray(5.0), selection=jnp.asarray(0.0))
+                        reheat=jnp.asarray(5.0), selection=jnp.asarray(0.0), ess=jnp.asarray(0.5))
 
     # --- temperatures -------------------------------------------------------------------------
 
     def _ladder(self, dtype) -> jax.Array:
-        """(P,) rung factors: ladder_ratio**(i mod rungs) in "tempering", ones otherwise."""
+        """(P,) rung factors: ladder_ratio**-(i mod rungs) in "tempering", ones otherwise."""
         if self.mode != "tempering":
             return jnp.ones(self.pop_size, dtype)
-        return jnp.asarray(self.ladder_ratio, dtype) ** jnp.mod(jnp.arange(self.pop_size), self.rungs).astype(dtype)
+        return jnp.asarray(self.ladder_ratio, dtype) ** -jnp.mod(jnp.arange(self.pop_size), self.rungs).astype(dtype)
 
     def _cool(self, temperature, params: SAParams, reheat) -> jax.Array:
+        """The next temperatures of "chains" and "tempering": geometric cooling, reheat first."""
         reheat = jnp.broadcast_to(jnp.asarray(reheat, bool), (self.pop_size,))
         if self.mode == "chains":
             t = jnp.where(reheat, temperature * params.reheat, temperature)
             return jnp.maximum(t * params.cooling, params.t_min).astype(temperature.dtype)
-        # one base temperature for everyone ("walkers") or for the ladder ("tempering")
-        base = temperature[0] / self._ladder(temperature.dtype)[0]
-        base = jnp.where(jnp.any(reheat), base * params.reheat, base)
-        base = jnp.maximum(base * params.cooling, params.t_min)
-        return (base * self._ladder(temperature.dtype)).astype(temperature.dtype)
+        # the ladder's top rung (member 0, factor 1) carries the schedule; every rung stays >= t_min
+        top = jnp.where(jnp.any(reheat), temperature[0] * params.reheat, temperature[0])
+        top = jnp.maximum(top * params.cooling, params.t_min)
+        return jnp.maximum(top * self._ladder(temperature.dtype), params.t_min).astype(temperature.dtype)
+
+    def _population_step(self, f, temperature, params: SAParams, reheat):
+        """"walkers": (next temperatures (P,), the reweighting's inverse-temperature step).
+
+        The step d beta is the largest in [beta (1/cooling - 1), beta] (never slower than the
+        cooling schedule, at most halving T) whose weights exp(-d beta (f - min f)) keep an
+        effective sample size (sum w)^2 / sum w^2 of at least `params.ess` * P; T never drops below
+        t_min. The ESS falls as d beta grows, so a bisection on log d beta finds it.
+        """
+        dtype = temperature.dtype
+        t = jnp.where(jnp.any(jnp.asarray(reheat, bool)), temperature[0] * params.reheat, temperature[0])
+        beta = 1.0 / t
+        finite = jnp.isfinite(f)
+        gap = jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
+
+        def keeps(db):  # whether the step db keeps the target ESS
+            w = jax.nn.softmax(jnp.where(finite, -db * gap, -jnp.inf))
+            return 1.0 / jnp.sum(w ** 2) >= params.ess * self.pop_size
+
+        def halve(_, bounds):  # bisection on log(db / beta) in [-30, 0]
+            lo, hi = bounds
+            mid = 0.5 * (lo + hi)
+            ok = keeps(beta * jnp.exp(mid))
+            return jnp.where(ok, mid, lo), jnp.where(ok, hi, mid)
+
+        lo, _ = jax.lax.fori_loop(0, 30, halve, (jnp.asarray(-30.0, dtype), jnp.asarray(0.0, dtype)))
+        db = jnp.where(keeps(beta), beta, beta * jnp.exp(lo))
+        db = jnp.where(jnp.any(finite), jnp.maximum(db, beta * (1.0 / params.cooling - 1.0)), 0.0)
+        new_t = jnp.maximum(1.0 / (beta + db), params.t_min)
+        db = jnp.maximum(1.0 / new_t - beta, 0.0)  # the step actually taken (t_min may shorten it)
+        return jnp.full((self.pop_size,), new_t, dtype), db
 
     # --- the strategy -------------------------------------------------------------------------
 
@@ -214,7 +261,7 @@ class Annealer:
         t0 = jnp.asarray(params.t0, x0.dtype)
         return SAState(
             x=x0, f=f0, best_x=x0, best_f=f0,
-            temperature=t0 * self._ladder(x0.dtype),
+            temperature=jnp.maximum(t0 * self._ladder(x0.dtype), jnp.asarray(params.t_min, x0.dtype)),
             sigma=jnp.full((P,), params.sigma0, x0.dtype),
             accepted=jnp.zeros((P,), bool),
             accept_rate=jnp.full((P,), params.target_accept, x0.dtype),
@@ -275,28 +322,33 @@ class Annealer:
         sigma = jnp.clip(sigma, params.sigma_min, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = state.temperature
+        if self.mode == "walkers":  # population annealing: reweight by the temperature step
+            temperature, scale = self._population_step(f, temperature, params, reheat)
+        else:
+            scale = params.selection / temperature
         if self.mode != "tempering":
-            pick = self._resample(k_swap, f, temperature, params.selection)
+            pick = self._resample(k_swap, f, scale)
             x, f, sigma, temperature = x[pick], f[pick], sigma[pick], temperature[pick]
             aux = None if aux is None else jax.tree.map(lambda a: a[pick], aux)
+        if self.mode != "walkers":
+            temperature = self._cool(temperature, params, reheat)
 
-        return SAState(x=x, f=f, best_x=best_x, best_f=best_f,
-                       temperature=self._cool(temperature, params, reheat), sigma=sigma,
+        return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, sigma=sigma,
                        accepted=accepted, accept_rate=accept_rate.astype(dtype),
                        iteration=state.iteration + 1, key=key, aux=aux, best_aux=best_aux)
 
-    def _resample(self, key, f, temperature, strength):
+    def _resample(self, key, f, scale):
         """(P,) source member of each member's state after selection (systematic resampling of
-        the weights exp(-strength (f - min f) / T)); the identity where strength is 0 or no
-        cost is finite."""
+        the weights exp(-scale (f - min f)), `scale` () or (P,)); the identity where every scale is
+        0 or no cost is finite."""
         P = self.pop_size
         finite = jnp.isfinite(f)
         gap = jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
-        logw = jnp.where(finite, -strength * gap / temperature, -jnp.inf)
+        logw = jnp.where(finite, -scale * gap, -jnp.inf)
         cum = jnp.cumsum(jax.nn.softmax(logw))
         u = (jnp.arange(P, dtype=f.dtype) + jax.random.uniform(key, (), f.dtype)) / P
         pick = jnp.minimum(jnp.searchsorted(cum, u * cum[-1]), P - 1)
-        return jnp.where((strength > 0) & jnp.any(finite), pick, jnp.arange(P))
+        return jnp.where(jnp.any(scale > 0) & jnp.any(finite), pick, jnp.arange(P))
 
     def _exchange(self, key, f, temperature, iteration):
         """(swap, partner) of the replica exchange between neighbouring rungs of one replica;

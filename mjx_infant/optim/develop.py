@@ -54,7 +54,7 @@ from mjx_infant.optim import anneal, es, objective, schedule
 @dataclass(frozen=True)
 class AnnealConfig:
     population: int = param(64, lo=1, doc="SA chains (or walkers, or tempering rungs, or an ES's samples)")
-    mode: str = param("chains", choices=anneal.MODES + tuple(es.MODES),
+    mode: str = param("walkers", choices=anneal.MODES + tuple(es.MODES),
                       doc="the annealer's modes, or an evosax strategy (optim/es.py)")
     seed: int = param(0, lo=0)
     t0: float = param(1.0, lo=0, lo_open=True, doc="initial temperature (in units of U)")
@@ -64,11 +64,13 @@ class AnnealConfig:
     sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
     sigma_max: float = param(0.3, lo=0, lo_open=True, hi=1.0)
     target_accept: float = param(0.3, lo=0.01, hi=0.99)
-    adapt_rate: float = param(0.05, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
+    adapt_rate: float = param(0.3, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
     reheat: float = param(3.0, lo=1.0, doc="temperature factor at each stage change (1: none)")
     selection: float = param(0.0, lo=0.0, hi=100.0,
                              doc="resample the chains toward their winners after each step, with weights "
-                                 "exp(-selection (U - min U) / T) (0: independent chains; not in tempering)")
+                                 "exp(-selection (U - min U) / T) (0: independent chains; chains only)")
+    ess: float = param(0.5, lo=0.01, hi=0.99, doc="walkers: the effective sample size each temperature step "
+                                                  "keeps, as a fraction of the population")
     ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
     rungs: int = param(8, lo=1, doc="tempering: rungs per replica (the ladder spans ladder_ratio**(rungs-1))")
     noise: str = param("paired", choices=("paired", "stored"),
@@ -84,9 +86,11 @@ class AnnealConfig:
     def check(self):
         if not self.sigma_min <= self.sigma0 <= self.sigma_max:
             raise ConfigError(f"sigma0 {self.sigma0} must lie in [sigma_min {self.sigma_min}, sigma_max {self.sigma_max}]")
-        if self.mode == "tempering" and self.selection > 0:
-            raise ConfigError(f"anneal.selection {self.selection} must be 0 with anneal.mode tempering (the ladder "
-                              "moves states by replica exchange, not by resampling)")
+        if self.mode in ("walkers", "tempering") and self.selection > 0:
+            why = ("the walkers resample by their temperature steps" if self.mode == "walkers" else
+                   "the ladder moves states by replica exchange, not by resampling")
+            raise ConfigError(f"anneal.selection {self.selection} must be 0 with anneal.mode {self.mode} ({why}); "
+                              "selection is for anneal.mode chains")
         if not (self.rungs - 1) * math.log(self.ladder_ratio) < math.log(1e30):
             raise ConfigError(f"anneal.ladder_ratio {self.ladder_ratio} ** (anneal.rungs {self.rungs} - 1) must stay "
                               "below 1e30, so that no temperature overflows float32")
@@ -130,7 +134,7 @@ def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
     return anneal.SAParams(t0=f(cfg.t0), cooling=f(cfg.cooling), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate), reheat=f(cfg.reheat),
-                           selection=f(cfg.selection))
+                           selection=f(cfg.selection), ess=f(cfg.ess))
 
 
 def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, sched: schedule.Schedule,
