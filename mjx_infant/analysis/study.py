@@ -158,18 +158,12 @@ def _given_files(compare) -> list[Path]:
     return [Path(c) for c in compare]
 
 
-def evaluate(sweep_dir: str | Path, seconds: float = 10.0, chains: bool = True, seed: int = 0,
-             compare=(), reference: str = "paper") -> list[dict]:
-    """One row per re-simulated parameter set: the point, `which` ('best', 'chain' or 'given'),
-    the chain index, and `measure`'s criteria. Every point is re-simulated with its own config,
-    `seconds` long, from the rollout key `seed`; each params JSON in `compare` (row arm: its file
-    name) with the `reference` arm's config."""
-    import jax
-
+def _jobs(folder: SweepFolder, compare, reference: str) -> list[tuple]:
+    """(row labels, config, source) of every point (source: its RunFolder) and of each params JSON
+    in `compare` (source: its Path; config: the `reference` arm's)."""
     from mjx_infant.jobs.runfolder import RunFolder
 
-    folder = SweepFolder(sweep_dir)
-    jobs = []  # (row labels, config, RunFolder of a point or Path of a given params JSON)
+    jobs = []
     for pt in points(folder):
         run = RunFolder(pt.run_dir)
         if not run.best_params_file.is_file():
@@ -178,8 +172,19 @@ def evaluate(sweep_dir: str | Path, seconds: float = 10.0, chains: bool = True, 
     if compare:
         ref_cfg = _reference_config(folder, reference)
         jobs += [({"point": None, "arm": c.name, "seed": None}, ref_cfg, c) for c in _given_files(compare)]
+    return jobs
+
+
+def evaluate(sweep_dir: str | Path, seconds: float = 10.0, chains: bool = True, seed: int = 0,
+             compare=(), reference: str = "paper") -> list[dict]:
+    """One row per re-simulated parameter set: the point, `which` ('best', 'chain' or 'given'),
+    the chain index, and `measure`'s criteria. Every point is re-simulated with its own config,
+    `seconds` long, from the rollout key `seed`; each params JSON in `compare` (row arm: its file
+    name) with the `reference` arm's config."""
+    import jax
+
     rows, cache = [], {}
-    for labels, cfg, source in jobs:
+    for labels, cfg, source in _jobs(SweepFolder(sweep_dir), compare, reference):
         cfg, (inf, space, fn, mass) = _simulator(cfg, seconds, cache, traces=True)
         if isinstance(source, Path):
             params, which = [space.load(source)], [("given", None)]
@@ -220,17 +225,14 @@ def scores(sweep_dir: str | Path, compare=(), reference: str = "paper", keys: in
     """`score` of every point's final best and of each params JSON in `compare`, under the
     `reference` arm's last-stage weights and scales; points with their own config, the given sets
     with the reference arm's."""
-    from mjx_infant.jobs.runfolder import RunFolder
-
     folder = SweepFolder(sweep_dir)
     ref_cfg = _reference_config(folder, reference)
     final, scales = final_weights(ref_cfg), objective.scales(ref_cfg.objective)
-    jobs = [({"point": p.name, "arm": p.arm, "seed": p.seed, "which": "best"}, RunFolder(p.run_dir).load_config(),
-             RunFolder(p.run_dir).best_params_file) for p in points(folder)]
-    jobs += [({"point": None, "arm": c.name, "seed": None, "which": "given"}, ref_cfg, c) for c in _given_files(compare)]
     rows, cache = [], {}
-    for labels, cfg, path in jobs:
-        params = experiment.space(cfg).load(path)
+    for labels, cfg, source in _jobs(folder, compare, reference):
+        given = isinstance(source, Path)
+        params = experiment.space(cfg).load(source if given else source.best_params_file)
+        labels = {**labels, "which": "given" if given else "best"}
         rows.append({**labels, **score(cfg, params, final, scales, keys, seed, cache)})
     return rows
 
