@@ -161,6 +161,13 @@ def _select(mask: jax.Array, a: Any, b: Any) -> Any:
     return jax.tree.map(lambda u, v: jnp.where(mask.reshape(mask.shape + (1,) * (u.ndim - 1)), u, v), a, b)
 
 
+def _gap(f: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """(finite mask, f - the lowest finite f, 0 where f is not finite): the exponent of Boltzmann
+    resampling weights, safe when some costs are inf or NaN."""
+    finite = jnp.isfinite(f)
+    return finite, jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
+
+
 def _as_key(key: jax.Array) -> jax.Array:
     key = jnp.asarray(key) if not isinstance(key, jax.Array) else key
     if jnp.issubdtype(key.dtype, jax.dtypes.prng_key):
@@ -229,8 +236,7 @@ class Annealer:
         dtype = temperature.dtype
         t = jnp.where(jnp.any(jnp.asarray(reheat, bool)), temperature[0] * params.reheat, temperature[0])
         beta = 1.0 / t
-        finite = jnp.isfinite(f)
-        gap = jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
+        finite, gap = _gap(f)
 
         def keeps(db):  # whether the step db keeps the target ESS
             w = jax.nn.softmax(jnp.where(finite, -db * gap, -jnp.inf))
@@ -342,8 +348,7 @@ class Annealer:
         the weights exp(-scale (f - min f)), `scale` () or (P,)); the identity where every scale is
         0 or no cost is finite."""
         P = self.pop_size
-        finite = jnp.isfinite(f)
-        gap = jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
+        finite, gap = _gap(f)
         logw = jnp.where(finite, -scale * gap, -jnp.inf)
         cum = jnp.cumsum(jax.nn.softmax(logw))
         u = (jnp.arange(P, dtype=f.dtype) + jax.random.uniform(key, (), f.dtype)) / P
