@@ -12,7 +12,6 @@ anneal:
   population: 4096
   mode: walkers
   t0: 1.0
-  cooling: 0.995
   sigma0: 0.08
 schedule:
   order: [tones, primitive, efficient, bipedal]

@@ -1,21 +1,25 @@
-# A small developmental run that finishes on 2 CPU cores in under 3 minutes, compile included:
-# the README's main job. 8 annealing walkers, 1 s episodes, the paper's four stages of 5 iterations each.
+# The README's main job: a crawl grown from the untrained body in about 3 minutes on 2 CPU cores,
+# compile included. The untrained robot (the middle of every bound: all limbs in phase, soft
+# gains) falls within 1.5 s; `mjx-infant analyze` on the run folder shows the trained one against
+# it. 8 annealing walkers, 5 s episodes, the paper's four stages; the objective's scales are the
+# study's (configs/study/base.yaml, measured on 5 s episodes of the untrained body).
 episode:
-  seconds: 1.0
+  seconds: 5.0
 anneal:
   population: 8
-  initial: configs/params/diagonal.json
-  init_spread: 0.05
-  sigma0: 0.05
-  t0: 0.05
-  reheat: 1.5
+  best_evals: 2
 schedule:
-  ramp: 2
+  ramp: 3
   stages:
-    tones: {iterations: 5}
-    primitive: {iterations: 5}
-    efficient: {iterations: 5}
-    bipedal: {iterations: 5}
+    tones: {iterations: 20}
+    primitive: {iterations: 20}
+    efficient: {iterations: 20}
+    bipedal: {iterations: 10}
+objective:
+  tracking_ref: 1.885
+  progress_ref: 0.2372
+  power_ref: 109.1
+  eye_ref: 0.142
 run:
   chunk: 5
   checkpoint_every: 10

@@ -120,16 +120,18 @@ def space(cfg: Config) -> Space:
 # The config keys that reach the program only through `DevelopKnobs`, or not at all (`analysis`); a
 # key names itself and everything under it. Configs that agree on every other key
 # (`static_signature`) share one program.
-NUMERIC = ("anneal.seed", "anneal.t0", "anneal.cooling", "anneal.t_min", "anneal.sigma0", "anneal.sigma_min",
-           "anneal.sigma_max", "anneal.target_accept", "anneal.adapt_rate", "anneal.reheat", "anneal.selection",
-           "anneal.ess", "anneal.initial", "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
+NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.sweeps", "anneal.t_min",
+           "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_max", "anneal.target_accept", "anneal.adapt_rate",
+           "anneal.phase_step", "anneal.twist_step", "anneal.jump", "anneal.selection", "anneal.initial",
+           "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
 
 
 def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
     a = cfg.anneal
     x0 = sp.to_unit(sp.load(a.initial)) if a.initial else jnp.full(sp.size, 0.5)
     table = schedule.make(cfg.schedule, sp).table
-    return DevelopKnobs(key=jax.random.key(a.seed), sa=develop.sa_params(a), w=jnp.float32(cfg.objective.w),
+    return DevelopKnobs(key=jax.random.key(a.seed), sa=develop.sa_params(a, sp), stage_cooling=jnp.float32(a.stage_cooling),
+                        sweeps=jnp.int32(a.sweeps), w=jnp.float32(cfg.objective.w),
                         scales=objective.scales(cfg.objective), control=controller(cfg),
                         schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
                         init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)))

@@ -57,7 +57,7 @@ def _same(a, b):
     (sa, ma), (sb, mb) = _results(a), _results(b)
     assert [m["iteration"] for m in mb] == list(range(8))  # no iteration repeated or lost
     assert ma == mb  # every metric of every iteration, bit for bit (JSON keeps full float precision)
-    for k in ("best_U", "best_terms", "best_params", "iterations_done", "finished"):
+    for k in ("best_U_mean", "best_terms", "best_params", "iterations_done", "finished"):
         assert sa[k] == sb[k], k
     assert (a / "best_params.json").read_text() == (b / "best_params.json").read_text()
 
@@ -74,7 +74,7 @@ def test_uninterrupted_run_folder(reference, engine):
     assert summary["finished"] and summary["iterations_done"] == 8 and summary["status"] == "done"
     assert not (reference / "job.lock").exists()  # released at the end
     assert [m["stage_name"] for m in metrics] == ["tones"] * 2 + ["primitive"] * 2 + ["efficient"] * 2 + ["bipedal"] * 2
-    assert {"alpha", "beta", "temperature", "acceptance", "best_U", "U_mean", "U_std", "forward_mean",
+    assert {"alpha", "beta", "temperature", "acceptance", "best_U_mean", "U_mean", "U_std", "forward_mean",
             "power_mean", "tracking_mean", "best_params"} <= set(metrics[0])
     assert metrics[0]["alpha"] > metrics[-1]["alpha"]  # alpha >> beta early, alpha << beta late
     params = reference / "best_params.json"
@@ -124,7 +124,7 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
         cli.main(["develop"])
     bad = tmp_path / "bad.yaml"
     for text, message in [("anneal:\n  populaton: 3\n", "'anneal.populaton' in .*bad.yaml.*unknown key"),
-                          ("anneal:\n  cooling: 1.5\n", "'anneal.cooling' in .*bad.yaml.*<= 1.0"),
+                          ("anneal:\n  stage_cooling: 1.5\n", "'anneal.stage_cooling' in .*bad.yaml.*<= 1.0"),
                           ("anneal:\n  mode: greedy\n", "'anneal.mode' in .*bad.yaml.*not one of"),
                           ("schedule:\n  order: [tones, crawling]\n", "unknown stage 'crawling'"),
                           ("run:\n  chunk: 3\n", "multiple of run.chunk")]:
@@ -208,6 +208,9 @@ def test_quick_config_end_to_end(tmp_path, cache):
     summary, metrics = _results(run)
     # The README's main job runs the fastest engine here, and its run folder names it for resume.
     assert f"impl: {'c' if jax.default_backend() == 'cpu' else 'jax'}" in (run / "config.yaml").read_text()
-    assert summary["finished"] and summary["iterations_done"] == 20 and len(metrics) == 20
-    assert all(map(lambda m: m["best_U"] == m["best_U"], metrics))  # no NaN anywhere in the log
-    assert summary["best_terms"]["forward"] > 0.0  # started from a crawling set: it still crawls
+    assert summary["finished"] and summary["iterations_done"] == 70 and len(metrics) == 70
+    assert all(map(lambda m: m["best_U_mean"] == m["best_U_mean"], metrics))  # no NaN anywhere in the log
+    # it grows a crawl from the untrained start (which falls: test_crawl): the final best falls in none of its
+    # fresh rollouts and covers at least 0.2 m in 5 s (the study's criterion), and a later stage improved on the first
+    assert summary["best_terms"]["fell"] == 0.0 and summary["best_terms"]["forward"] > 0.2, summary["best_terms"]
+    assert summary["best_stage"] != "tones" and any(s["beat_previous"] for s in summary["stage_bests"][1:])

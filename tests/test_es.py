@@ -157,18 +157,19 @@ def test_develop_runs_and_keeps_frozen_groups(reference):
     _, run = reference
     rows = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [0, 1, 2, 3]
-    assert all(np.isfinite(r["best_U"]) and np.isfinite(r["best_U_mean"]) and np.isfinite(r["sigma"]) for r in rows)
+    assert all(np.isfinite(r["draw_best_U"]) and np.isfinite(r["best_U_mean"]) and np.isfinite(r["sigma"]) for r in rows)
     assert all(np.isnan(r["temperature"]) and np.isnan(r["acceptance"]) for r in rows)
     assert json.loads((run / "summary.json").read_text())["finished"]
     cfg = RunFolder(run).load_config()
-    # best_U is its stored terms' cost under each row's weights, across the stage change too
+    # the champion's mean U is its mean terms' cost under each row's weights, across the stage change too
     assert rows[0]["alpha"] == 0.5 and rows[-1]["alpha"] == pytest.approx(0.9)
     for r in rows:
         terms = Terms(*(jnp.asarray(r[f"best_{k}"]) for k in Terms._fields))
         wt = objective.Weights(alpha=r["alpha"], beta=r["beta"], w=cfg.objective.w, eye=r["eye_weight"])
-        assert r["best_U"] == pytest.approx(float(objective.cost(terms, wt, objective.scales(cfg.objective))), rel=1e-5)
+        assert r["best_U_mean"] == pytest.approx(float(objective.cost(terms, wt, objective.scales(cfg.objective))),
+                                                 rel=1e-4, abs=1e-5)
     sp = experiment.space(cfg)
-    assert experiment.make_run(cfg).rollouts_per_iteration == 4 + 2  # no paired re-evaluation: P + K
+    assert experiment.make_run(cfg).rollouts_per_iteration == 4 + 2 * 2  # no paired re-evaluation: P + 2K
     x0 = experiment.knobs(cfg, sp).x0
     never = schedule.make(cfg.schedule, sp).table.mask.max(axis=0) == 0  # frozen in every stage (the legs' gains)
     best = _flat(json.loads((run / "best_params.json").read_text()))
@@ -203,7 +204,7 @@ def test_four_devices_follow_the_one_device_run(reference, tmp_path, cache):
     assert out.returncode == 0, out.stderr[-3000:]
     rows = [[json.loads(line) for line in (r / "metrics.jsonl").read_text().splitlines()] for r in (ref, run)]
     for a, b in zip(*rows):
-        assert a["best_chain"] == b["best_chain"] and a["sigma"] == pytest.approx(b["sigma"], rel=1e-6)
+        assert a["draw_best_chain"] == b["draw_best_chain"] and a["sigma"] == pytest.approx(b["sigma"], rel=1e-6)
         assert a["U_min"] == pytest.approx(b["U_min"], rel=1e-5, abs=1e-6)
     assert _flat(json.loads((ref / "best_params.json").read_text())) == pytest.approx(
         _flat(json.loads((run / "best_params.json").read_text())), rel=1e-5)

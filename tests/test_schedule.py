@@ -13,7 +13,8 @@ ROOT = __import__("pathlib").Path(__file__).parents[1]
 
 @pytest.fixture(scope="module")
 def quick():
-    cfg = experiment.load(ROOT / "configs" / "quick.yaml")
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.ramp=2"] + [
+        f"schedule.stages.{s}.iterations=5" for s in schedule.STAGES])
     sp = params.space(cfg.params)
     return cfg, sp, schedule.make(cfg.schedule, sp)
 
@@ -23,7 +24,7 @@ def test_stages_at_their_breakpoints(quick):
     assert s.total == 20
     assert [int(s.at(i).stage) for i in (0, 4, 5, 9, 10, 14, 15, 19, 25)] == [0, 0, 1, 1, 2, 2, 3, 3, 3]
     starts = [i for i in range(20) if bool(s.at(i).stage_start)]
-    assert starts == [5, 10, 15]
+    assert starts == [0, 5, 10, 15]  # every stage restarts its temperature, the first too
     ramp = cfg.schedule.ramp
     alpha = [float(s.at(i).alpha_fraction) for i in (0, 4, 5, 5 + ramp, 10 + ramp, 15)]
     np.testing.assert_allclose(alpha, [0.9, 0.9, 0.9, 0.5, 0.1, 0.1], atol=1e-6)
@@ -46,7 +47,7 @@ def test_reversed_order_is_a_config_change():
     cfg = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[bipedal, efficient, primitive, tones]"])
     s = schedule.make(cfg.schedule, params.space(cfg.params))
     assert s.order == ("bipedal", "efficient", "primitive", "tones")
-    assert float(s.at(0).eye) == 1.0 and float(s.at(19).alpha_fraction) == pytest.approx(0.9)
+    assert float(s.at(0).eye) == 1.0 and float(s.at(s.total - 1).alpha_fraction) == pytest.approx(0.9)
 
 
 def test_cost_from_stored_terms_follows_the_weights():
@@ -75,7 +76,8 @@ def test_chains_carry_their_terms_across_a_weight_change():
     wt = objective.weights(last.alpha_fraction, last.eye, cfg.objective.w)
     # Every chain's current cost is its stored terms' cost under the latest weights (to float32
     # rounding: XLA fuses the in-loop sum differently); under the previous stage's weights it is not.
-    np.testing.assert_allclose(state.f, objective.cost(state.aux, wt, kn.scales), rtol=1e-6)
+    sa = state.search
+    np.testing.assert_allclose(sa.f, objective.cost(sa.aux, wt, kn.scales), rtol=1e-6)
     prev = run.schedule.at(1)
-    old = objective.cost(state.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), kn.scales)
-    assert np.all(np.abs(np.asarray(old) - np.asarray(state.f)) > 1e-3)
+    old = objective.cost(sa.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), kn.scales)
+    assert np.all(np.abs(np.asarray(old) - np.asarray(sa.f)) > 1e-3)

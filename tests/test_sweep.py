@@ -56,8 +56,8 @@ def test_bad_sweep_files_name_the_problem(tmp_path, spec, message):
 
 
 def test_a_bad_point_names_the_point_and_the_key(tmp_path):
-    base, common, points, _ = sweep.read(_write(tmp_path, _spec(axes={"anneal.cooling": [0.9, 1.5]})))
-    with pytest.raises(ConfigError, match=r"point cooling-1.5: 'anneal.cooling' .*must be <= 1.0"):
+    base, common, points, _ = sweep.read(_write(tmp_path, _spec(axes={"anneal.stage_cooling": [0.9, 1.5]})))
+    with pytest.raises(ConfigError, match=r"point stage_cooling-1.5: 'anneal.stage_cooling' .*must be <= 1.0"):
         sweep.configs(base, common, points)
 
 
@@ -95,9 +95,10 @@ def test_numeric_keys_do_not_change_the_program():
     tiny = [f"{k}={json.dumps(v)}" for k, v in TINY.items()]
     a = mjx_infant.load(ROOT / "configs/quick.yaml", tiny)
     b = mjx_infant.load(ROOT / "configs/quick.yaml", tiny + [
-        "anneal.seed=3", "anneal.t0=0.2", "anneal.cooling=0.9", "anneal.t_min=0.01", "anneal.sigma0=0.1",
+        "anneal.seed=3", "anneal.t0=0.2", "anneal.stage_cooling=0.3", "anneal.t_min=0.01", "anneal.sigma0=0.1",
         "anneal.sigma_min=0.01", "anneal.sigma_max=0.2", "anneal.target_accept=0.4", "anneal.adapt_rate=0.1",
-        "anneal.reheat=2.0", "anneal.initial=''", "anneal.init_spread=0.1", "anneal.random_start=[gamma, twist]",
+        "anneal.stage_accept=0.3", "anneal.sweeps=2", "anneal.phase_step=0.3", "anneal.twist_step=2.0",
+        "anneal.jump=0.2", "anneal.initial=''", "anneal.init_spread=0.1", "anneal.random_start=[gamma, twist]",
         "objective.w=2.0",
         "objective.fall_penalty=1.0", "objective.power_ref=20.0", f"schedule.order={json.dumps(REVERSED)}",
         "schedule.ramp=0", "schedule.stages.tones.alpha=0.7", "gait.period=0.8", "gait.arm_stride=0.05",
@@ -154,7 +155,7 @@ def test_the_summary_and_figure_cover_every_point(swept):
                                           "seed-1_order-reversed"]
     for r in rows:
         summary = json.loads((straight / r["run_dir"] / "summary.json").read_text())
-        assert float(r["best_U"]) == summary["best_U"] and r["finished"] == "True"
+        assert float(r["best_U"]) == summary["best_U_mean"] and r["finished"] == "True"
         assert float(r["best_forward"]) == summary["best_terms"]["forward"]
     assert (straight / "comparison.png").stat().st_size > 10_000
     # the two orders really ran different schedules

@@ -26,9 +26,9 @@ def test_warp_job_programs_run_the_closed_loop():
         state, metrics = chunk(init(kn), kn)
     for name in ("forward", "power", "tracking"):
         assert np.all(np.isfinite(np.asarray(metrics[f"{name}_mean"])))
-    assert not np.asarray(state.aux.nonfinite).any()
+    assert not np.asarray(state.search.aux.nonfinite).any()
     assert np.asarray(metrics["iteration"]).tolist() == [[0, 1], [0, 1]]
-    assert not np.array_equal(np.asarray(state.x[0]), np.asarray(state.x[1]))  # two seeds, two runs
+    assert not np.array_equal(np.asarray(state.search.x[0]), np.asarray(state.search.x[1]))  # two seeds, two runs
 
 
 def test_missing_warp_is_a_config_error(monkeypatch):

@@ -13,10 +13,9 @@ episode:
   seconds: 5.0
 anneal:
   population: 8
-  mode: chains          # independent chains: each seed's 8 chains are 8 restarts (results/REPORT.md)
-  adapt_rate: 0.05      # the rate the committed results ran with (the default is 0.3 since)
-  t0: 1.0
-  cooling: 0.97
+  mode: walkers
+
+  best_evals: 2         # the race: 2 x 2 fresh rollouts per iteration, so 2P + 4 = 20 in all, as before
   sigma0: 0.08
   initial: ""
   init_spread: 0.0

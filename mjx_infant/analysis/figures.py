@@ -84,7 +84,7 @@ def fig_objective(run: RunResults, path: Path):
     plt = pyplot()
     it = [m["iteration"] for m in run.metrics]
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
-    panels = [("U", ["best_U", "U_mean", "U_min"]), ("forward [m]", ["forward_mean", "best_forward"]),
+    panels = [("U", ["best_U_mean", "draw_best_U", "U_mean", "U_min"]), ("forward [m]", ["forward_mean", "best_forward"]),
               ("power [J]", ["power_mean", "best_power"]), ("tracking [rad² s]", ["tracking_mean", "best_tracking"])]
     for ax, (label, keys) in zip(axes.flat, panels):
         for k in keys:

@@ -114,6 +114,33 @@ def _why(key: str, label: str, metrics: dict) -> tuple[str, str, str]:
     return label, *(metrics[w]["reasons"].get(key) or "-" for w in ("best", "initial"))
 
 
+def _development(s: dict) -> list[str]:
+    """The stages' table: what each found and what moved (`jobs.stage_bests`)."""
+    rows = s.get("stage_bests", [])
+    if not rows:
+        return []
+    head = ["## Development", "",
+            "Per stage, as it ended: its best (the race's champion: mean ± SD of its fresh rollouts, under that "
+            "stage's weights), whether the stage crowned a new best, how far the best had moved from the start "
+            "(largest gain change as a share of its log-span; largest phase change relative to the left arm, in "
+            "cycles; twist in rad), and the search over the stage's last fifth: temperature, step sizes (unit "
+            "coordinates; a phase's unit is one cycle), acceptance and the share of proposals that fell.", "",
+            "| stage | iterations | best U | new best | moved: gains | phases [cyc] | twist [rad] | T | σ gains | "
+            "σ phases | acceptance | proposals fell |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def g(r, k):
+        v = r.get(k)
+        return "–" if v is None else f"{v:.3g}"
+
+    body = [f"| {r['stage']} | {r['iterations'][0]}-{r['iterations'][1]} | {r['best_U_mean']:.3f} ± "
+            f"{r['best_U_std']:.3f} (n {r['best_count']:g}) | {'yes' if r['beat_previous'] else 'no'} | "
+            f"{r['moved']['gains']:.3f} | {r['moved']['phases']:.3f} | {r['moved']['twist']:.3f} | "
+            f"{g(r, 'end_temperature')} | {g(r, 'end_sigma_gains')} | {g(r, 'end_sigma_phases')} | "
+            f"{g(r, 'end_acceptance')} | {g(r, 'end_fell_mean')} |" for r in rows]
+    return head + body + [""]
+
+
 def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
     s, a = run.summary, run.config.analysis
     seconds = len(sims["best"][1]["time"]) * (sims["best"][1]["time"][1] - sims["best"][1]["time"][0])
@@ -121,8 +148,10 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
              f"{s['iterations_done']} of {s['iterations_total']} iterations"
              f"{'' if s['finished'] else ' (not finished)'}, stages {', '.join(s['stages'])}, "
              f"population {run.config.anneal.population} ({run.config.anneal.mode}), "
-             f"{run.config.episode.seconds:g} s episodes, wall {s['wall_seconds']:.0f} s. Best U {s['best_U']:.4f} "
-             "(under the last stage's weights).", "",
+             f"{run.config.episode.seconds:g} s episodes, wall {s['wall_seconds']:.0f} s. Best U "
+             f"{s['best_U_mean']:.4f} ± {s['best_U_std']:.4f} (mean ± SD over its {s['best_count']:g} fresh rollouts, "
+             f"under the last stage's weights), found in stage {s['best_stage']}; the lowest single draw was "
+             f"{s['draw_best_U']:.4f}.", ""] + _development(s) + [
              "Trained = `best_params.json`; untrained = the run's initial parameters "
              f"({run.config.anneal.initial or 'the middle of every bound'}). Both re-simulated with the run's config "
              f"for {seconds:.3g} s; every gait metric drops the first {a.transient:g} s and uses contacts debounced "

@@ -23,7 +23,7 @@ def _rows(folder: SweepFolder) -> tuple[list[str], list[dict], list[list[dict]]]
         summary = run.summary()
         row.update(iterations_done=summary.get("iterations_done", 0), iterations_total=summary.get("iterations_total"),
                    finished=summary.get("finished", False), wall_seconds=summary.get("wall_seconds"),
-                   best_U=summary.get("best_U"))
+                   best_U=summary.get("best_U_mean"))
         for k, v in summary.get("best_terms", {}).items():
             row[f"best_{k}"] = v
         m = run.metrics()
@@ -59,7 +59,7 @@ def _figure(path: Path, axes: list[str], rows: list[dict], metrics: list[list[di
     colours = {c: plt.cm.tab10(i % 10) for i, c in enumerate(names)}
     fig, (ax_u, ax_f) = plt.subplots(1, 2, figsize=(12, 4.5), gridspec_kw={"width_ratios": [3, 2]})
     for r, m in zip(rows, metrics):
-        ax_u.plot([x["iteration"] for x in m], [x["best_U"] for x in m], color=colours[condition(r)], lw=1, alpha=0.8)
+        ax_u.plot([x["iteration"] for x in m], [x["best_U_mean"] for x in m], color=colours[condition(r)], lw=1, alpha=0.8)
     for c in names:
         ax_u.plot([], [], color=colours[c], label=c)
     ax_u.set_xlabel("SA iteration")

@@ -102,6 +102,7 @@ def _rows(m: dict, space, orders: list, chunk: int) -> list[list[dict]]:
     def row(r, i):
         out = {k: _jsonable(v[r, i]) for k, v in m.items() if k != "best_x"}
         out["stage_name"] = orders[r][out["stage"]]
+        out["best_stage_name"] = orders[r][out["best_stage"]]
         out["best_params"] = space.to_json(space.from_unit(jnp.asarray(m["best_x"][r, i])))
         return out
 

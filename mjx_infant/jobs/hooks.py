@@ -15,6 +15,7 @@ from tqdm import tqdm
 from mjx_infant import config, experiment
 from mjx_infant.control.rollout import Terms
 from mjx_infant.errors import UsageError
+from mjx_infant.jobs import stage_bests
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.loop import Chunk
 from mjx_infant.jobs.runfolder import RunFolder
@@ -60,17 +61,19 @@ class Checkpointing:
         if c.iteration % self.every and c.iteration < c.total and not c.last:
             return
         save(self.ckpts, c.state, c.iteration, c.wall)
-        chains_x, chains_u = shard.gather(c.state.best_x), shard.gather(c.state.best_f)  # every process takes part
+        chains_x, chains_u = shard.gather(c.state.search.best_x), shard.gather(c.state.search.best_f)  # all processes
         if shard.is_primary():
             for r, (folder, order, run_rows, failure) in enumerate(zip(self.folders, self.orders, c.rows, c.failures)):
                 row = run_rows[-1]
                 finished = c.iteration >= c.total and failure is None
                 summary = {"status": "failed" if failure else "done" if finished else "stopped",
                            "iterations_done": c.iteration, "iterations_total": c.total,
-                           "finished": finished, "wall_seconds": c.wall, "best_U": row["best_U"],
+                           "finished": finished, "wall_seconds": c.wall,
                            "best_U_mean": row["best_U_mean"], "best_U_std": row["best_U_std"],
-                           "best_chain": row["best_chain"], "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
-                           "best_params": row["best_params"], "stages": list(order)}
+                           "best_count": row["best_count"], "best_stage": row["best_stage_name"],
+                           "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
+                           "best_params": row["best_params"], "draw_best_U": row["draw_best_U"],
+                           "stages": list(order), "stage_bests": stage_bests.summarize(folder.metrics())}
                 if failure:
                     summary["reason"] = failure
                 try:
@@ -83,7 +86,7 @@ class Checkpointing:
 
 
 class Progress:
-    """The progress bar: stage, best U, acceptance and temperature (an evolution strategy's step
+    """The progress bar: stage, best U (the champion's mean), acceptance and temperature (an evolution strategy's step
     size instead, which has neither) and physics steps per second."""
 
     def __init__(self, total: int, initial: int, steps_per_chunk: int, orders: list, desc: str):
@@ -100,7 +103,7 @@ class Progress:
         t = float(np.mean(m["temperature"][:, -1]))
         search = (f"acc {float(np.mean(m['acceptance'][:, -1])):.2f} | T {t:.3g}" if math.isfinite(t)
                   else f"sigma {float(np.mean(m['sigma'][:, -1])):.3g}")
-        self.bar.set_postfix_str(f"stage {'/'.join(sorted(names))} | best U {float(np.min(m['best_U'][:, -1])):.3f} | "
+        self.bar.set_postfix_str(f"stage {'/'.join(sorted(names))} | best U {float(np.min(m['best_U_mean'][:, -1])):.3f} | "
                                  f"{search} | {self.steps_per_chunk / c.seconds:,.0f} steps/s")
 
     def close(self) -> None:

@@ -1,43 +1,50 @@
 """Simulated annealing on the normalised box [0, 1]^n, as pure, jittable `init / ask / tell`.
 
 Written like an evosax strategy: `Annealer` holds only static things (population size, number of
-dimensions, mode), `SAState` and `SAParams` are PyTrees, and every method is a pure function of
-them, so `jax.jit(annealer.tell)` works and a sweep can `jax.vmap` over `SAParams` leaves. The
-caller evaluates the objective; this module never sees it:
+dimensions, mode, which coordinates are angles, the gait-transition moves), `SAState` and
+`SAParams` are PyTrees, and every method is a pure function of them, so `jax.jit(annealer.tell)`
+works and a sweep can `jax.vmap` over `SAParams` leaves. The caller evaluates the objective; this
+module never sees it:
 
     state = annealer.init(key, x0, f0, params)            # f0 = cost(x0), from the caller
-    for _ in range(iterations):
+    for it in range(iterations):
         state, x_new = annealer.ask(state, params, mask)  # (P, n) proposals in [0, 1]^n
-        state = annealer.tell(state, x_new, cost(x_new), params)
+        state = annealer.tell(state, x_new, cost(x_new), params, restart=it == 0)
 
 One iteration, for each of the P members of the population:
 
-- Propose `x' = reflect(x + sigma * N(0, I))` on the entries where `mask` is 1; frozen entries
-  are copied bit for bit. `reflect` folds a point back into [0, 1] like a triangle wave, so steps
-  longer than the box fold repeatedly. Reflection (not clipping) keeps the proposal kernel
-  symmetric, q(x -> x') = q(x' -> x) (it is a sum of mirror-image Gaussians), so the plain
-  Metropolis rule below is exact and no probability piles up on the faces of the box. The mask
-  freezes parameter groups (a developmental stage tunes some and keeps the rest); a mask that
-  cycles one-hot through the coordinates gives coordinate-wise moves, which on multimodal,
-  nearly separable costs find the global basin far more often than isotropic steps (see the
-  5-D Rastrigin test).
+- Propose `x' = x + sigma * step_scale * N(0, I)` on the entries where `mask` is 1; frozen entries
+  are copied bit for bit. `step_scale` ((n,) or scalar, in `SAParams`) gives each parameter group
+  its own step in its own units (a phase's unit coordinate is one cycle, a gain's one log-span of
+  its bounds). Coordinates in `Annealer.circular` are angles: they wrap (mod 1), since a phase of
+  0.99 cycle is next to 0.01. The others are folded back into [0, 1] by `reflect`, a triangle
+  wave. Both keep the proposal kernel symmetric, q(x -> x') = q(x' -> x), so the plain Metropolis
+  rule below is exact.
+- A gait-transition move, with probability `params.jump` per member: instead of the Gaussian
+  step, one of `Annealer.jumps` (a set of circular coordinates, e.g. the phases of a pair of
+  limbs) is shifted by half a cycle. These are the moves between the primary gaits (in phase <->
+  bound, pace, trot), which a small step never makes across the falls between them. A shift by
+  half a cycle is its own inverse, so the kernel stays symmetric; a move whose coordinates the
+  mask freezes is not made.
 - Metropolis: accept with probability min(1, exp(-(f' - f) / T)). A non-finite f' is never
   accepted; a finite f' always replaces a non-finite current cost.
 - Keep the best point seen (`best_x`, `best_f`, per member).
-- Selection (`params.selection` = s > 0; 0, the default, turns it off): resample the population's
-  current states in proportion to exp(-s (f_j - min f) / T_j), by systematic resampling (member i
-  takes the state of the member whose cumulative weight first exceeds (i + u) / P, one uniform u
-  for all), so P chains become a population that follows its winners ("go with the winners";
-  population annealing resamples with such Boltzmann weights). A state moves with its point,
-  cost, `aux`, temperature and step size (so step sizes that work spread with the points); each
-  member's best stays its own. At T of the order of the cost's spread it keeps diversity; as T
-  cools it concentrates the search around the best states, which on smooth costs multiplies the
-  chains' progress per evaluation (docs/benchmarks.md). The chains are then no longer independent
-  restarts. Used in "chains" only (the other modes ignore it, and the config refuses it there):
-  "walkers" resample by their own temperature step, and "tempering"'s ladder keeps each rung's
-  distribution by exchange instead.
-- Cool: geometrically in "chains" and "tempering", T <- max(T * cooling, t_min), adaptively in
-  "walkers" (below); `tell(..., reheat=True)` multiplies T by `params.reheat` first.
+- Selection (`params.selection` = s > 0, "chains" only; 0, the default, turns it off): resample
+  the chains' states in proportion to exp(-s (f_j - min f) / T_j) by systematic resampling ("go
+  with the winners"). A state moves with its point, cost, `aux`, temperature and step size; each
+  member's best stays its own.
+- Temperature: `tell(..., restart=True)` (the caller does it at the first iteration of every
+  developmental stage) sets T from the landscape: the median uphill cost difference d of this
+  iteration's proposals (those the caller marks `valid`, e.g. the ones that did not fall) gives
+  T = d / ln(1 / stage_accept), so that a typical uphill move is accepted with probability
+  `params.stage_accept`, whatever the objective's units and whatever T was before. The step sizes
+  return to `sigma0`, so that the groups a stage unfreezes start searching at full stride. The
+  Metropolis test of that iteration runs at the new T. `tell(..., cool=True)` then lowers T
+  geometrically, T <- max(T * cooling, t_min); the caller chooses `cooling` so that a stage
+  ends at a set fraction of its start temperature (`develop`), which ties the floor to the
+  barriers, not to the noise. A restart is absolute, so stage changes never compound (a
+  multiplicative reheat r against n iterations of cooling c raises T stage after stage whenever
+  r > 1/c^n).
 - Adapt the step size multiplicatively toward the target acceptance rate,
   sigma <- clip(sigma * exp(adapt_rate * (accepted - target_accept)), sigma_min, sigma_max).
   In expectation log sigma drifts by adapt_rate * (P(accept) - target_accept), so it settles
@@ -45,40 +52,26 @@ One iteration, for each of the P members of the population:
 
 Modes (`Annealer.mode`):
 
-- "walkers" (default): population annealing (Hukushima & Iba 2003; Machta 2010), with the
-  temperature steps chosen by the population (as adaptive-tempering SMC samplers choose them). P
-  walkers share one temperature and one step size, adapted on the population's mean acceptance
-  (a P times less noisy estimate than one chain's flag). After each Metropolis step the inverse
-  temperature rises by the largest step d beta whose reweighting exp(-d beta (f_i - min f)) keeps
-  an effective sample size (sum w)^2 / sum w^2 of `params.ess` * P (0.5 P by default), but never
-  by less than the cooling schedule's step and never so much that T more than halves; then the
-  walkers are resampled with those weights (systematic resampling, as in selection above). So T
-  falls as fast as the population's spread of costs allows and no faster: a population whose
-  costs are spread over 10 cools slowly, one whose costs differ by 0.01 (a flat landscape, or a
-  population that has converged) cools fast, whatever the objective's units. With resampling the
-  walkers follow their winners, which makes the population's descent much faster than that of
-  independent chains (docs/benchmarks.md: on a 36-D sphere at 16 members, 1,440 evaluations to
-  1 % of the start against CMA-ES's 976 and independent chains' 11,344). The members are then
-  not independent restarts, and each member's `best_x` is its slot's best, not one lineage's.
-- "chains": P independent annealing chains, each with its own temperature and step size (they
-  start equal and stay equal unless reheated separately: `reheat` may be a (P,) mask). Each
-  chain's Metropolis test compares a proposal with that chain's own current cost, and the chains'
-  spread over the box is the population's spread for free: P independent restarts, with no extra
-  evaluations, that show whether the runs agree on an optimum. The stage-order study uses them
-  for that reason (configs/study/base.yaml).
+- "walkers" (default): population annealing (Hukushima & Iba 2003; Machta 2010). P walkers share
+  one temperature and one step size, adapted on the population's mean acceptance. Every time T
+  falls (a `cool` step; the caller may hold T for several Metropolis sweeps in between), the
+  walkers are resampled with the weights exp(-(1/T_new - 1/T_old) (f_i - min f)), so the
+  population follows the Boltzmann distribution down the schedule. The schedule is fixed by the
+  stage's start temperature, not chosen from the population's effective sample size: under
+  common random numbers, resampled copies differ only by rollout noise, so an ESS rule cools to
+  the noise level at any population size. Each member's `best_x` is its slot's best.
+- "chains": P independent annealing chains, each with its own step size (the temperature is
+  common: every chain restarts at the same stage temperature). Each chain's Metropolis test
+  compares a proposal with that chain's own current cost: P independent restarts, with no extra
+  evaluations, that show whether the runs agree on an optimum.
 - "tempering": parallel tempering (replica exchange) on a bounded ladder that hangs below the
   annealing temperature. The population is split into replicas of `rungs` consecutive members;
-  member i sits on rung r = i mod rungs and runs at max(T / ladder_ratio**r, t_min), so each
-  replica spans T down to T / ladder_ratio**(rungs - 1) whatever the population size (a ladder
-  over all P members would overflow float32 from a few hundred members on). T, the hottest rung,
-  cools geometrically (never below t_min) and the ladder follows it; the colder rungs sample now
-  what the schedule would reach only later. Step sizes adapt per member. After each Metropolis
-  step, neighbouring rungs (r, r+1) of the same replica propose to exchange states, pairs
-  starting at even members on even iterations and at odd ones on odd iterations, accepted with
+  member i sits on rung r = i mod rungs and runs at max(T / ladder_ratio**r, t_min). T, the
+  hottest rung, follows the schedule and the ladder follows it. Step sizes adapt per member. After
+  each Metropolis step, neighbouring rungs (r, r+1) of the same replica propose to exchange
+  states (pairs starting at even members on even iterations, odd on odd), accepted with
   probability min(1, exp((f_i - f_j) (1/T_i - 1/T_j))), which keeps every rung's Boltzmann
-  distribution. States (x and f) move; temperatures stay with the rungs. `best_x`/`best_f` are
-  kept per member and updated after the exchange, so best_f <= f after every tell, and the
-  population's best (`Annealer.best`) is unaffected by the exchange.
+  distribution. `best_x`/`best_f` are updated after the exchange.
 
 When the objective's weights change between stages, `recost` replaces the current (and best)
 costs with ones the caller recomputes from stored terms, so the next Metropolis test compares
@@ -86,20 +79,13 @@ proposals with costs on the new scale.
 
 A noisy objective (every evaluation draws its own noise, e.g. a rollout's random initial state)
 needs one more step, because a Metropolis test against the *stored* cost of the current point
-compares a fresh draw with a draw that survived selection: a lucky draw holds the chain (acceptance
-collapses) and the stored best is biased low. The noise-aware protocol is common random numbers:
-at every iteration the caller evaluates the current points and their proposals under the same
-noise (member i's key of that iteration for both) and `recost`s the current costs with the fresh
-values before `tell`, so each test compares two points under one draw of the noise. It costs a
-second evaluation per member and iteration:
-
-    state, x_new = annealer.ask(state, params, mask)
-    keys = split(fold_in(key, iteration), P)
-    state = annealer.recost(state, cost(state.x, keys), state.best_f)
-    state = annealer.tell(state, x_new, cost(x_new, keys), params)
-
-`best_f` is then still one draw per point, so the population's best (`Annealer.best`) should be
-reported with its cost re-evaluated on fresh keys (the develop program does, every iteration).
+compares a fresh draw with a draw that survived selection: a lucky draw holds the chain and the
+stored best is biased low. The noise-aware protocol is common random numbers: at every iteration
+the caller evaluates the current points and their proposals under the same noise (member i's key
+of that iteration for both) and `recost`s the current costs with the fresh values before `tell`,
+so each test compares two points under one draw of the noise. It costs a second evaluation per
+member and iteration. `best_f` is then still one draw per point (the lowest of many, so biased
+low): the develop program chooses its bests on the mean of fresh rollouts instead (`racing`).
 """
 from __future__ import annotations
 
@@ -117,17 +103,18 @@ MODES = ("walkers", "chains", "tempering")
 class SAParams(NamedTuple):
     """Tunable settings; every leaf is an array, so a sweep may vmap over any of them."""
 
-    t0: jax.Array  # initial temperature (base temperature of the ladder in "tempering")
-    cooling: jax.Array  # geometric cooling factor per iteration, e.g. 0.995
+    t0: jax.Array  # temperature before the first restart (base temperature of the ladder in "tempering")
+    cooling: jax.Array  # geometric cooling factor of a `cool` step, e.g. 0.995
     t_min: jax.Array  # temperature floor
-    sigma0: jax.Array  # initial proposal std, in unit-box coordinates
+    sigma0: jax.Array  # initial proposal std, in unit-box coordinates (times step_scale)
     sigma_min: jax.Array  # step-size bounds of the adaptation
     sigma_max: jax.Array
     target_accept: jax.Array  # acceptance rate the step size adapts toward, e.g. 0.3
     adapt_rate: jax.Array  # step-size adaptation rate; 0 keeps sigma fixed
-    reheat: jax.Array  # temperature multiplier applied by `tell(..., reheat=True)`
-    selection: jax.Array = 0.0  # strength of the resampling after each Metropolis step; 0: none
-    ess: jax.Array = 0.5  # "walkers": the effective sample size each temperature step keeps, over P
+    stage_accept: jax.Array = 0.5  # a restart's T accepts the median uphill move with this probability
+    selection: jax.Array = 0.0  # "chains": strength of the resampling after each Metropolis step; 0: none
+    step_scale: jax.Array = 1.0  # () or (n,): each coordinate's step, relative to sigma
+    jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
 
 
 class SAState(NamedTuple):
@@ -156,6 +143,12 @@ def reflect(y: ArrayLike) -> jax.Array:
     return jnp.where((y >= -1.0) & (y <= 2.0), once, folded)
 
 
+def wrap(y: ArrayLike) -> jax.Array:
+    """y mod 1, in [0, 1): an angle's unit coordinate (one cycle per unit)."""
+    y = jnp.mod(jnp.asarray(y), 1.0)
+    return jnp.where(y >= 1.0, 0.0, y)  # mod may round up to 1 for a tiny negative y
+
+
 def _select(mask: jax.Array, a: Any, b: Any) -> Any:
     """Per member: a where mask, else b (leaves of shape (P, ...))."""
     return jax.tree.map(lambda u, v: jnp.where(mask.reshape(mask.shape + (1,) * (u.ndim - 1)), u, v), a, b)
@@ -175,9 +168,22 @@ def _as_key(key: jax.Array) -> jax.Array:
     return jax.random.wrap_key_data(key)  # a raw uint32 key from jax.random.PRNGKey
 
 
+def stage_temperature(df: ArrayLike, valid: ArrayLike, accept: ArrayLike) -> jax.Array:
+    """The temperature at which the median uphill difference of `df` (over the finite, positive
+    entries where `valid`) is accepted with probability `accept`: median / ln(1 / accept). NaN when
+    there is no such entry (the caller keeps its temperature)."""
+    df = jnp.asarray(df)
+    up = jnp.isfinite(df) & (df > 0) & jnp.asarray(valid, bool)
+    typical = jnp.nanmedian(jnp.where(up, df, jnp.nan))
+    return jnp.where(jnp.any(up), typical / -jnp.log(accept), jnp.nan)
+
+
 @dataclass(frozen=True)
 class Annealer:
-    """Simulated annealing of `pop_size` members in [0, 1]^`num_dims`; static, hashable."""
+    """Simulated annealing of `pop_size` members in [0, 1]^`num_dims`; static, hashable.
+
+    `circular`: the coordinates that are angles (wrapped, one cycle per unit). `jumps`: sets of
+    circular coordinates that a gait-transition move shifts together by half a cycle."""
 
     pop_size: int
     num_dims: int
@@ -185,6 +191,8 @@ class Annealer:
     ladder_ratio: float = 1.5  # "tempering": rung r runs at T / ladder_ratio**r
     rungs: int = 8  # "tempering": rungs per replica of the ladder
     accept_decay: float = 0.95  # EMA factor of `accept_rate` (a window of about 20 iterations)
+    circular: tuple[int, ...] = ()
+    jumps: tuple[tuple[int, ...], ...] = ()
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -198,13 +206,18 @@ class Annealer:
                              f"got {self.ladder_ratio}**({self.rungs} - 1)")
         if not 0.0 <= self.accept_decay < 1.0:
             raise ValueError(f"accept_decay must be in [0, 1), got {self.accept_decay}")
+        if any(not 0 <= i < self.num_dims for i in self.circular):
+            raise ValueError(f"circular coordinates {self.circular} must lie in [0, {self.num_dims})")
+        if any(not move or not set(move) <= set(self.circular) for move in self.jumps):
+            raise ValueError(f"every jump {self.jumps} must be a non-empty set of circular coordinates {self.circular}")
 
     @staticmethod
     def default_params() -> SAParams:
         return SAParams(t0=jnp.asarray(1.0), cooling=jnp.asarray(0.995), t_min=jnp.asarray(1e-6),
                         sigma0=jnp.asarray(0.1), sigma_min=jnp.asarray(1e-4), sigma_max=jnp.asarray(0.5),
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
-                        reheat=jnp.asarray(5.0), selection=jnp.asarray(0.0), ess=jnp.asarray(0.5))
+                        stage_accept=jnp.asarray(0.5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
+                        jump=jnp.asarray(0.0))
 
     # --- temperatures -------------------------------------------------------------------------
 
@@ -214,46 +227,18 @@ class Annealer:
             return jnp.ones(self.pop_size, dtype)
         return jnp.asarray(self.ladder_ratio, dtype) ** -jnp.mod(jnp.arange(self.pop_size), self.rungs).astype(dtype)
 
-    def _cool(self, temperature, params: SAParams, reheat) -> jax.Array:
-        """The next temperatures of "chains" and "tempering": geometric cooling, reheat first."""
-        reheat = jnp.broadcast_to(jnp.asarray(reheat, bool), (self.pop_size,))
-        if self.mode == "chains":
-            t = jnp.where(reheat, temperature * params.reheat, temperature)
-            return jnp.maximum(t * params.cooling, params.t_min).astype(temperature.dtype)
-        # the ladder's top rung (member 0, factor 1) carries the schedule; every rung stays >= t_min
-        top = jnp.where(jnp.any(reheat), temperature[0] * params.reheat, temperature[0])
-        top = jnp.maximum(top * params.cooling, params.t_min)
-        return jnp.maximum(top * self._ladder(temperature.dtype), params.t_min).astype(temperature.dtype)
-
-    def _population_step(self, f, temperature, params: SAParams, reheat):
-        """"walkers": (next temperatures (P,), the reweighting's inverse-temperature step).
-
-        The step d beta is the largest in [beta (1/cooling - 1), beta] (never slower than the
-        cooling schedule, at most halving T) whose weights exp(-d beta (f - min f)) keep an
-        effective sample size (sum w)^2 / sum w^2 of at least `params.ess` * P; T never drops below
-        t_min. The ESS falls as d beta grows, so a bisection on log d beta finds it.
-        """
-        dtype = temperature.dtype
-        t = jnp.where(jnp.any(jnp.asarray(reheat, bool)), temperature[0] * params.reheat, temperature[0])
-        beta = 1.0 / t
-        finite, gap = _gap(f)
-
-        def keeps(db):  # whether the step db keeps the target ESS
-            w = jax.nn.softmax(jnp.where(finite, -db * gap, -jnp.inf))
-            return 1.0 / jnp.sum(w ** 2) >= params.ess * self.pop_size
-
-        def halve(_, bounds):  # bisection on log(db / beta) in [-30, 0]
-            lo, hi = bounds
-            mid = 0.5 * (lo + hi)
-            ok = keeps(beta * jnp.exp(mid))
-            return jnp.where(ok, mid, lo), jnp.where(ok, hi, mid)
-
-        lo, _ = jax.lax.fori_loop(0, 30, halve, (jnp.asarray(-30.0, dtype), jnp.asarray(0.0, dtype)))
-        db = jnp.where(keeps(beta), beta, beta * jnp.exp(lo))
-        db = jnp.where(jnp.any(finite), jnp.maximum(db, beta * (1.0 / params.cooling - 1.0)), 0.0)
-        new_t = jnp.maximum(1.0 / (beta + db), params.t_min)
-        db = jnp.maximum(1.0 / new_t - beta, 0.0)  # the step actually taken (t_min may shorten it)
-        return jnp.full((self.pop_size,), new_t, dtype), db
+    def _restart(self, state: SAState, f_new, params: SAParams, restart, valid) -> SAState:
+        """A stage's start: T from this iteration's uphill differences (the top rung's in
+        "tempering", the ladder below it), the step sizes back at sigma0. Where no proposal went
+        uphill, T stays."""
+        dtype = state.x.dtype
+        t = stage_temperature(f_new - state.f, jnp.ones(self.pop_size, bool) if valid is None else valid,
+                              params.stage_accept).astype(dtype)
+        top = jnp.where(jnp.isnan(t), state.temperature[0] / self._ladder(dtype)[0], t)
+        temperature = jnp.maximum(top * self._ladder(dtype), params.t_min).astype(dtype)
+        restart = jnp.asarray(restart, bool)
+        return state._replace(temperature=jnp.where(restart, temperature, state.temperature),
+                              sigma=jnp.where(restart, jnp.full_like(state.sigma, params.sigma0), state.sigma))
 
     # --- the strategy -------------------------------------------------------------------------
 
@@ -276,30 +261,49 @@ class Annealer:
             aux=aux0, best_aux=aux0,
         )
 
-    def ask(self, state: SAState, params: SAParams, mask: ArrayLike | None = None) -> tuple[SAState, jax.Array]:
-        """(state with a fresh key, proposals (P, n)): reflected Gaussian steps on the masked entries.
+    def ask(self, state: SAState, params: SAParams, mask: ArrayLike | None = None,
+            restart: ArrayLike = False) -> tuple[SAState, jax.Array]:
+        """(state with a fresh key, proposals (P, n)): Gaussian steps on the masked entries
+        (wrapped on the circular ones, reflected on the others), or gait-transition moves.
 
         `mask` is (n,) (or (P, n)) of 0/1 or bool; entries where it is 0 are copied exactly.
+        `restart`: this iteration starts a stage, so its steps are drawn at sigma0 (the step
+        size `tell` restarts with).
         """
-        del params  # the step size lives in the state
-        key, sub = jax.random.split(state.key)
-        step = jax.random.normal(sub, state.x.shape, state.x.dtype) * state.sigma[:, None]
-        proposals = reflect(state.x + step)
-        if mask is not None:
-            mask = jnp.broadcast_to(jnp.asarray(mask) != 0, state.x.shape)
-            proposals = jnp.where(mask, proposals, state.x)
+        P, n = state.x.shape
+        key, sub, k_jump, k_which = jax.random.split(state.key, 4)
+        sigma = jnp.where(jnp.asarray(restart, bool), jnp.full_like(state.sigma, params.sigma0), state.sigma)
+        scale = jnp.broadcast_to(jnp.asarray(params.step_scale, state.x.dtype), (n,))
+        y = state.x + jax.random.normal(sub, state.x.shape, state.x.dtype) * sigma[:, None] * scale
+        circ = jnp.zeros(n, bool).at[jnp.asarray(self.circular, int)].set(True) if self.circular else jnp.zeros(n, bool)
+        proposals = jnp.where(circ, wrap(y), reflect(y))
+        mask = jnp.ones(state.x.shape, bool) if mask is None else jnp.broadcast_to(jnp.asarray(mask) != 0, state.x.shape)
+        proposals = jnp.where(mask, proposals, state.x)
+        if self.jumps:
+            sets = jnp.zeros((len(self.jumps), n), bool)
+            for j, move in enumerate(self.jumps):
+                sets = sets.at[j, jnp.asarray(move)].set(True)
+            which = sets[jax.random.randint(k_which, (P,), 0, len(self.jumps))]  # (P, n)
+            allowed = jnp.all(jnp.where(which, mask, True), axis=1)
+            jumped = (jax.random.uniform(k_jump, (P,), state.x.dtype) < params.jump) & allowed
+            shifted = jnp.where(which, wrap(state.x + 0.5), state.x)
+            proposals = jnp.where(jumped[:, None], shifted, proposals)
         return state._replace(key=key), proposals
 
     def tell(self, state: SAState, proposals: ArrayLike, f_new: ArrayLike, params: SAParams,
-             reheat: ArrayLike = False, aux_new: Any = None) -> SAState:
-        """Metropolis step, best update, replica exchange ("tempering"), cooling, step-size adaptation.
+             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
+             valid: ArrayLike | None = None) -> SAState:
+        """Restart (a stage's start temperature and step size), Metropolis step, best update,
+        replica exchange ("tempering"), selection ("chains"), cooling with the walkers'
+        resampling, step-size adaptation.
 
-        `reheat` (bool, or a (P,) mask in "chains"; any True reheats all in the other modes)
-        multiplies the temperature by `params.reheat` before this iteration's cooling.
+        `restart`: set T from this iteration's uphill moves among `valid` proposals ((P,) bool;
+        None: all) before the Metropolis test. `cool`: lower T by `params.cooling` after it.
         """
         dtype = state.x.dtype
         proposals = jnp.asarray(proposals, dtype)
         f_new = jnp.asarray(f_new, dtype)
+        state = self._restart(state, f_new, params, restart, valid)
         key, k_accept, k_swap = jax.random.split(state.key, 3)
 
         # Metropolis: log u < -(f' - f) / T; non-finite f' never, finite f' over a non-finite f always
@@ -327,17 +331,16 @@ class Annealer:
         sigma = state.sigma * jnp.exp(params.adapt_rate * (acc - params.target_accept))
         sigma = jnp.clip(sigma, params.sigma_min, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
-        temperature = state.temperature
+        temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,
+                                                                     params.t_min), state.temperature).astype(dtype)
         if self.mode == "walkers":  # population annealing: reweight by the temperature step
-            temperature, scale = self._population_step(f, temperature, params, reheat)
-        else:
-            scale = params.selection / temperature
+            scale = jnp.maximum(1.0 / temperature[0] - 1.0 / state.temperature[0], 0.0)
+        elif self.mode == "chains":
+            scale = params.selection / state.temperature
         if self.mode != "tempering":
             pick = self._resample(k_swap, f, scale)
-            x, f, sigma, temperature = x[pick], f[pick], sigma[pick], temperature[pick]
+            x, f, sigma = x[pick], f[pick], sigma[pick]
             aux = None if aux is None else jax.tree.map(lambda a: a[pick], aux)
-        if self.mode != "walkers":
-            temperature = self._cool(temperature, params, reheat)
 
         return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, sigma=sigma,
                        accepted=accepted, accept_rate=accept_rate.astype(dtype),
@@ -378,12 +381,11 @@ class Annealer:
         """Replace the current costs (and the best costs) after the objective's weights changed.
 
         `f` is the cost of `state.x` and `best_f` that of `state.best_x` under the new objective.
-        Without `best_f` the old best costs are on another scale, so each member's best is reset
-        to its current point.
+        Without `best_f` each member's best is reset to its current point (a stage's own bests).
         """
         f = jnp.broadcast_to(jnp.asarray(f, state.f.dtype), state.f.shape)
         if best_f is None:
-            return state._replace(f=f, best_x=state.x, best_f=f)
+            return state._replace(f=f, best_x=state.x, best_f=f, best_aux=state.aux)
         best_f = jnp.broadcast_to(jnp.asarray(best_f, state.f.dtype), state.f.shape)
         return state._replace(f=f, best_f=best_f)
 

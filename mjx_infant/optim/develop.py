@@ -17,20 +17,28 @@ every iteration both costs are recomputed from the stored terms under that itera
 (`Annealer.recost`) before the Metropolis test, so a change of alpha/beta between stages never
 compares costs measured under two objectives.
 
+Every stage starts afresh on the landscape it opens (`anneal`): at its first iteration the
+temperature is set so that the median uphill move among the proposals that did not fall is
+accepted with probability `anneal.stage_accept`, the step sizes return to `anneal.sigma0`, and
+each member's best is reset to its current point (the stage's own bests); over the stage T falls
+geometrically to `anneal.stage_cooling` times its start, one step every `anneal.sweeps`
+iterations (the walkers resample at each step).
+
 The objective is noisy: every rollout starts from its own random initial state (the rollout key;
 `evaluate_at` folds the iteration into the run's key and splits one key per member). With
 `anneal.noise: paired` (the default) the current points are re-evaluated at every iteration under
 the same keys as their proposals (common random numbers, see `anneal`), so each Metropolis test
 compares two points under one draw of the noise: 2 rollouts per member and iteration. With
 `stored` the current cost is the stored one (1 rollout per member and iteration), which a lucky
-draw holds. Either way, the population's best point is re-evaluated every iteration on
-`anneal.best_evals` fresh keys, and its mean and standard deviation are logged beside the stored
-(single-draw, biased low) `best_U`.
+draw holds. The run's best is never one draw: it is the champion of `racing`, which at every
+iteration races the lowest untested member best against the champion on `anneal.best_evals`
+fresh keys each (2K rollouts); its mean and standard deviation over all its fresh rollouts are
+`best_U_mean` and `best_U_std`, while `draw_best_U` is the lowest single draw, kept for reference.
 
 `anneal.mode` may also name an evosax strategy (`es.MODES`: CMA-ES, SNES, OpenAI-ES). `es.Strategy`
 has the annealer's `init / ask / tell / recost / best`, so the same step drives it under the same
-schedule, masks, re-costing and re-evaluation of the best; an ES re-samples every member every
-generation, so it evaluates P rollouts per iteration (plus the best's K) whatever `anneal.noise`.
+schedule, masks, re-costing and race for the best; an ES re-samples every member every
+generation, so it evaluates P rollouts per iteration (plus the race's 2K) whatever `anneal.noise`.
 """
 from __future__ import annotations
 
@@ -40,15 +48,16 @@ from typing import Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from mjx_infant.config import param
 from mjx_infant.control import rollout
 from mjx_infant.control.knobs import ControlKnobs
-from mjx_infant.control.params import Space
+from mjx_infant.control.params import DEV_GROUPS, Space
 from mjx_infant.control.rollout import EpisodeConfig, Terms
 from mjx_infant.errors import ConfigError
 from mjx_infant.model.infant import Infant
-from mjx_infant.optim import anneal, es, objective, schedule
+from mjx_infant.optim import anneal, es, objective, racing, schedule
 
 
 @dataclass(frozen=True)
@@ -57,26 +66,35 @@ class AnnealConfig:
     mode: str = param("walkers", choices=anneal.MODES + tuple(es.MODES),
                       doc="the annealer's modes, or an evosax strategy (optim/es.py)")
     seed: int = param(0, lo=0)
-    t0: float = param(1.0, lo=0, lo_open=True, doc="initial temperature (in units of U)")
-    cooling: float = param(0.99, lo=0, lo_open=True, hi=1.0, doc="geometric cooling per iteration")
-    t_min: float = param(1e-3, lo=0, lo_open=True)
+    t0: float = param(1.0, lo=0, lo_open=True, doc="temperature where a stage's start finds no uphill move "
+                                                   "to set it from (in units of U)")
+    stage_accept: float = param(0.5, lo=0.0, lo_open=True, hi=0.99,
+                                doc="a stage starts at the T that accepts its median uphill move with this "
+                                    "probability (moves that fall left out)")
+    stage_cooling: float = param(0.1, lo=0.0, lo_open=True, hi=1.0,
+                                 doc="T at a stage's end over T at its start (geometric within the stage)")
+    sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
+    t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
     sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
     sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
-    sigma_max: float = param(0.3, lo=0, lo_open=True, hi=1.0)
+    sigma_max: float = param(0.15, lo=0, lo_open=True, hi=1.0)
     target_accept: float = param(0.3, lo=0.01, hi=0.99)
     adapt_rate: float = param(0.3, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
-    reheat: float = param(3.0, lo=1.0, doc="temperature factor at each stage change (1: none)")
+    phase_step: float = param(0.5, lo=0.0, lo_open=True, hi=10.0,
+                              doc="the phases' step over the gains' (a phase's unit is one cycle)")
+    twist_step: float = param(1.0, lo=0.0, lo_open=True, hi=10.0, doc="the twist amplitude's step over the gains'")
+    jump: float = param(0.05, lo=0.0, hi=1.0, doc="probability that a proposal shifts a pair of limbs' phases by "
+                                                  "half a cycle (the moves between gaits; annealer modes)")
     selection: float = param(0.0, lo=0.0, hi=100.0,
                              doc="resample the chains toward their winners after each step, with weights "
                                  "exp(-selection (U - min U) / T) (0: independent chains; chains only)")
-    ess: float = param(0.5, lo=0.01, hi=0.99, doc="walkers: the effective sample size each temperature step "
-                                                  "keeps, as a fraction of the population")
     ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
     rungs: int = param(8, lo=1, doc="tempering: rungs per replica (the ladder spans ladder_ratio**(rungs-1))")
     noise: str = param("paired", choices=("paired", "stored"),
                        doc="paired: re-evaluate the current points under their proposals' keys; stored: not "
                            "(the annealer's modes only)")
-    best_evals: int = param(4, lo=2, doc="fresh rollouts of the population's best at every iteration")
+    best_evals: int = param(4, lo=2, doc="fresh rollouts of the challenger and of the champion at every "
+                                         "iteration, on the same keys (racing: 2 x best_evals rollouts)")
     initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
     init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords; "
                                                         "the annealer's modes only)")
@@ -87,7 +105,7 @@ class AnnealConfig:
         if not self.sigma_min <= self.sigma0 <= self.sigma_max:
             raise ConfigError(f"sigma0 {self.sigma0} must lie in [sigma_min {self.sigma_min}, sigma_max {self.sigma_max}]")
         if self.mode in ("walkers", "tempering") and self.selection > 0:
-            why = ("the walkers resample by their temperature steps" if self.mode == "walkers" else
+            why = ("the walkers resample at their temperature steps" if self.mode == "walkers" else
                    "the ladder moves states by replica exchange, not by resampling")
             raise ConfigError(f"anneal.selection {self.selection} must be 0 with anneal.mode {self.mode} ({why}); "
                               "selection is for anneal.mode chains")
@@ -107,6 +125,8 @@ class DevelopKnobs(NamedTuple):
 
     key: jax.Array  # from anneal.seed
     sa: anneal.SAParams
+    stage_cooling: jax.Array
+    sweeps: jax.Array
     w: jax.Array  # eq. 20's alpha + beta = w
     scales: objective.Scales
     control: ControlKnobs
@@ -116,25 +136,75 @@ class DevelopKnobs(NamedTuple):
     random_start: jax.Array  # (n,) 1 where each chain's start is uniform over the box (anneal.random_start)
 
 
+class RunState(NamedTuple):
+    """The develop program's state: the optimiser's, and the race for the run's best."""
+
+    search: anneal.SAState | es.ESState
+    race: racing.Race
+
+    @property
+    def iteration(self) -> jax.Array:
+        return self.search.iteration
+
+
 class Development(NamedTuple):
     """What `make_run` returns: pure functions plus the static pieces the job loop needs."""
 
-    init: Callable  # knobs -> state (SAState, or es.ESState for an evosax mode)
+    init: Callable  # knobs -> RunState
     chunk: Callable  # (state, knobs) -> (state, metrics of each iteration)
     space: Space
     schedule: schedule.Schedule
     strategy: anneal.Annealer | es.Strategy
-    per_member: tuple[str, ...]  # the state's fields with one entry per member (sharded over the devices)
+    per_member: tuple[str, ...]  # the search state's fields with one entry per member (sharded over the devices)
     steps_per_rollout: int
-    rollouts_per_iteration: int  # the search's (P, or 2P when paired) plus the best's K re-evaluations
+    rollouts_per_iteration: int  # the search's (P, or 2P when paired) plus the race's 2K
 
 
-def sa_params(cfg: AnnealConfig) -> anneal.SAParams:
+def sa_params(cfg: AnnealConfig, sp: Space) -> anneal.SAParams:
     f = jnp.float32
-    return anneal.SAParams(t0=f(cfg.t0), cooling=f(cfg.cooling), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
+    scale = np.ones(sp.size, np.float32)
+    scale[sp.group_mask(("gamma",)) > 0] = cfg.phase_step
+    scale[sp.group_mask(("twist",)) > 0] = cfg.twist_step
+    return anneal.SAParams(t0=f(cfg.t0), cooling=f(1.0), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
-                           target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate), reheat=f(cfg.reheat),
-                           selection=f(cfg.selection), ess=f(cfg.ess))
+                           target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
+                           stage_accept=f(cfg.stage_accept), selection=f(cfg.selection),
+                           step_scale=jnp.asarray(scale), jump=f(cfg.jump))
+
+
+def circle(sp: Space) -> tuple[tuple[int, ...], tuple[tuple[int, ...], ...]]:
+    """(the phases' coordinates, the gait-transition moves), for `anneal.Annealer`. The phases
+    are angles when their bounds span one whole cycle (the default), and wrap; otherwise they are
+    an interval and reflect, and no move shifts them by half a cycle. The moves shift the left
+    arm with each other limb by half a cycle: with the arms, in phase <-> bound; with the left
+    leg, <-> pace; with the right leg, <-> trot (the other pairs are these up to a common shift)."""
+    lo, hi = sp.config.gamma_bounds
+    if abs((hi - lo) - 2 * math.pi) > 1e-6:
+        return (), ()
+    phases = tuple(int(i) for i in np.flatnonzero(sp.group_mask(("gamma",))))
+    limbs = phases[:4]  # gamma in LIMBS order, then gamma_b
+    return phases, tuple((limbs[0], other) for other in limbs[1:])
+
+
+def _groups(sp: Space) -> dict[str, np.ndarray]:
+    """The parameter groups the metrics report on: every gain, the phases, the twist."""
+    gains = sp.group_mask(tuple(f"gains:{g}" for g in DEV_GROUPS)) > 0
+    return {"gains": gains, "phases": sp.group_mask(("gamma",)) > 0, "twist": sp.group_mask(("twist",)) > 0}
+
+
+def moved(x: jax.Array, x0: jax.Array, sp: Space) -> dict[str, jax.Array]:
+    """How far a point has moved from the start, per group: the largest change of a gain in
+    unit coordinates (a share of its bounds' log-span); the largest change of a phase *relative
+    to the left arm's* (limbs and torso), in cycles, wrapped to [0, 0.5] (a common shift of all
+    phases moves no gait); the twist amplitude's change in radians."""
+    g = _groups(sp)
+    phases = np.flatnonzero(g["phases"])
+    rel = lambda u: u[phases[1:]] - u[phases[0]]  # noqa: E731
+    d = jnp.mod(rel(x) - rel(x0), 1.0)
+    lo, hi = sp.config.twist_bounds
+    return {"gains": jnp.max(jnp.abs(x - x0)[np.flatnonzero(g["gains"])]),
+            "phases": jnp.max(jnp.minimum(d, 1.0 - d)),
+            "twist": jnp.abs(x - x0)[np.flatnonzero(g["twist"])[0]] * (hi - lo)}
 
 
 def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, sched: schedule.Schedule,
@@ -145,18 +215,20 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
     P, K = a.population, a.best_evals
     # an ES re-samples every member every generation: no current point to re-evaluate, no start spread
     paired, spread = annealing and a.noise == "paired", annealing and (a.init_spread > 0 or bool(a.random_start))
-    run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), K) * runs)
+    run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
-    # jit traces the rollout once for every batch size (P or 2P members, the best's K re-evaluations).
+    # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
     evaluate = jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None)))
     if annealing:
+        circular, jumps = circle(space)
         strategy = anneal.Annealer(pop_size=P, num_dims=space.size, mode=a.mode, ladder_ratio=a.ladder_ratio,
-                                   rungs=a.rungs)
+                                   rungs=a.rungs, circular=circular, jumps=jumps)
         per_member = tuple(f for f in anneal.SAState._fields if f not in ("iteration", "key"))
     else:
         strategy, per_member = es.Strategy(mode=a.mode, pop_size=P, num_dims=space.size), es.PER_MEMBER
     steps = int(round(episode.seconds / (infant.model.opt.timestep * episode.control_substeps)))
     steps *= episode.control_substeps
+    groups = _groups(space)
 
     def keys_at(key, it, count):  # one rollout key per member: the initial-state noise of iteration `it`
         return jax.random.split(jax.random.fold_in(key, it), count)
@@ -169,69 +241,96 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
     def weights_at(point, kn: DevelopKnobs):
         return objective.weights(point.alpha_fraction, point.eye, kn.w)
 
+    def race_round(x_a, x_b, key, it, point, kn):  # both points on the same K fresh keys, in one batch
+        keys = keys_at(key, it, K)
+        both = evaluate_at(jnp.concatenate([jnp.broadcast_to(x_a, (K, space.size)),
+                                            jnp.broadcast_to(x_b, (K, space.size))]),
+                           jnp.concatenate([keys, keys]), point, kn)
+        return jax.tree.map(lambda t: t[:K], both), jax.tree.map(lambda t: t[K:], both)
+
     def init(kn: DevelopKnobs):
         k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
         point = schedule.lookup(kn.schedule, 0)
+        # the start point on 2K keys: the race's batch size, so no third batch size to compile
+        start_a, start_b = race_round(kn.x0, kn.x0, k_eval, 0, point, kn)
+        start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
+        race = racing.init(kn.x0, start, P)
         if spread:  # static (experiment.static_signature): spread or not is a program's structure
             x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (P, space.size)))
             uniform = jax.random.uniform(jax.random.fold_in(k_start, 1), (P, space.size))
             x = jnp.where(kn.random_start > 0, uniform, x)
-            terms = evaluate_at(x, keys_at(k_eval, 0, P), point, kn)
+            terms = evaluate_at(x, keys_at(k_eval, 1, P), point, kn)
         else:  # every chain starts at x0: one draw of its cost serves all (not P copies of one point)
             x = kn.x0
-            # K rollouts: the batch size of the best's re-evaluation in `chunk`, so no third batch size to compile
-            terms = evaluate_at(jnp.broadcast_to(kn.x0, (K, space.size)), keys_at(k_eval, 0, K), point, kn)
-            terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), terms)
+            terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), start)
         f = objective.cost(terms, weights_at(point, kn), kn.scales)
-        return strategy.init(k_sa, x, f, kn.sa, aux0=terms)
+        return RunState(search=strategy.init(k_sa, x, f, kn.sa, aux0=terms), race=race)
 
-    def chunk(state, kn: DevelopKnobs):
+    def chunk(state: RunState, kn: DevelopKnobs):
         rollout_key = jax.random.fold_in(kn.key, 1)  # initial-state noise: fold_in(iteration)
-        check_key = jax.random.fold_in(kn.key, 2)  # the best point's re-evaluations, independent of the search
+        race_key = jax.random.fold_in(kn.key, 2)  # the race's rollouts, independent of the search
 
-        def step(state, _):
-            it = state.iteration
+        def step(run: RunState, _):
+            sa, race = run
+            it = sa.iteration
             point = schedule.lookup(kn.schedule, it)
             wt = weights_at(point, kn)
-            state, proposals = strategy.ask(state, kn.sa, point.mask)
+            # a stage cools to stage_cooling of its start in its temperature steps, one every `sweeps` iterations
+            n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
+            sa_params = kn.sa._replace(cooling=kn.stage_cooling ** (1.0 / n_steps))
+            sa, proposals = strategy.ask(sa, sa_params, point.mask, restart=point.stage_start)
             keys = keys_at(rollout_key, it, P)
             if paired:  # the current points and their proposals under the same keys, in one batch
-                both = evaluate_at(jnp.concatenate([state.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
-                state = state._replace(aux=jax.tree.map(lambda t: t[:P], both))
+                both = evaluate_at(jnp.concatenate([sa.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
+                sa = sa._replace(aux=jax.tree.map(lambda t: t[:P], both))
                 terms = jax.tree.map(lambda t: t[P:], both)
             else:
                 terms = evaluate_at(proposals, keys, point, kn)
-            state = strategy.recost(state, objective.cost(state.aux, wt, kn.scales),
-                                    objective.cost(state.best_aux, wt, kn.scales))
+            sa = strategy.recost(sa, objective.cost(sa.aux, wt, kn.scales), objective.cost(sa.best_aux, wt, kn.scales))
+            if annealing:  # a stage's bests are its own; the race keeps the run's
+                sa = sa._replace(best_x=jnp.where(point.stage_start, sa.x, sa.best_x),
+                                 best_f=jnp.where(point.stage_start, sa.f, sa.best_f),
+                                 best_aux=jax.tree.map(lambda b, c: jnp.where(point.stage_start, c, b),
+                                                       sa.best_aux, sa.aux))
             f_new = objective.cost(terms, wt, kn.scales)
-            state = strategy.tell(state, proposals, f_new, kn.sa, reheat=point.stage_start & (kn.sa.reheat > 1.0),
-                                  aux_new=terms)
-            x_best, _ = strategy.best(state)
-            check = evaluate_at(jnp.broadcast_to(x_best, (K, space.size)), keys_at(check_key, it, K), point, kn)
-            return state, _metrics(it, point, wt, state, f_new, terms, objective.cost(check, wt, kn.scales))
+            valid = ~terms.fell & ~terms.nonfinite
+            cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
+            sa = strategy.tell(sa, proposals, f_new, sa_params, restart=point.stage_start, cool=cool,
+                               aux_new=terms, valid=valid)
+            index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
+            t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
+            coef = objective.coefficients(wt, kn.scales)
+            race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it)
+            row = _metrics(it, point, wt, sa, f_new, terms, race, coef, sa_params, kn.x0, space, groups)
+            return RunState(sa, race), row
 
         return jax.lax.scan(step, state, None, length=chunk_size)
 
     return Development(init=init, chunk=chunk, space=space, schedule=sched, strategy=strategy, per_member=per_member,
-                       steps_per_rollout=steps, rollouts_per_iteration=P * (1 + paired) + K)
+                       steps_per_rollout=steps, rollouts_per_iteration=P * (1 + paired) + 2 * K)
 
 
-def _metrics(it, point, wt, sa, f_new, terms, f_check):
+def _metrics(it, point, wt, sa, f_new, terms, race, coef, params, x0, space, groups):
     """One iteration's row. For an evolution strategy (`es.ESState`) `temperature` and `acceptance`
     are NaN (no Metropolis test), `sigma` is its step size, and `current_U_mean` is the last
-    generation's mean U."""
-    best = anneal.Annealer.best_index(sa.best_f)
+    generation's mean U. `best_*` is the race's champion (means over its fresh rollouts);
+    `draw_best_*` the population's lowest single draw."""
+    draw = anneal.Annealer.best_index(sa.best_f)
     if isinstance(sa, es.ESState):
         nan = jnp.float32(jnp.nan)
         search = {"temperature": nan, "sigma": es.Strategy.step_size(sa), "acceptance": nan}
     else:
+        steps = jnp.mean(sa.sigma)[None] * jnp.broadcast_to(params.step_scale, (space.size,))
         search = {"temperature": jnp.mean(sa.temperature), "sigma": jnp.mean(sa.sigma),
-                  "acceptance": jnp.mean(sa.accepted.astype(jnp.float32))}
+                  "acceptance": jnp.mean(sa.accepted.astype(jnp.float32)),
+                  **{f"sigma_{g}": jnp.mean(steps[np.flatnonzero(m)]) for g, m in groups.items()}}
+    mean, std = racing.stats(race, coef)
     out = {
         "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye, **search,
-        "best_U": sa.best_f[best], "best_x": sa.best_x[best], "best_chain": best,
-        # the best point's U on fresh keys: unbiased, unlike best_U (the lowest of many noisy draws)
-        "best_U_mean": jnp.mean(f_check), "best_U_std": jnp.std(f_check, ddof=1),
+        "best_U_mean": mean, "best_U_std": std, "best_count": race.count, "best_stage": race.stage,
+        "best_crowned": race.crowned, "best_x": race.point,
+        **{f"moved_{g}": v for g, v in moved(race.point, x0, space).items()},
+        "draw_best_U": sa.best_f[draw], "draw_best_chain": draw,
         "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
         "current_U_mean": jnp.mean(sa.f),
     }
@@ -240,6 +339,6 @@ def _metrics(it, point, wt, sa, f_new, terms, f_check):
         out[f"{name}_mean"] = jnp.mean(leaf)
         out[f"{name}_min"] = jnp.min(leaf)
         out[f"{name}_max"] = jnp.max(leaf)
-    for name, leaf in zip(Terms._fields, sa.best_aux):
-        out[f"best_{name}"] = leaf[best]  # the population's best point's terms, in their own dtypes
+    for name, leaf in zip(Terms._fields, racing.mean_terms(race)):
+        out[f"best_{name}"] = leaf  # the champion's mean terms (fell, nonfinite: shares of its rollouts)
     return out

@@ -138,8 +138,11 @@ class Strategy:
         return ESState(es=es, asked=xs, mask=jnp.ones(n, jnp.float32), f=f0, best_x=xs, best_f=f0,
                        iteration=jnp.zeros((), jnp.int32), key=key, aux=aux0, best_aux=aux0)
 
-    def ask(self, state: ESState, params: anneal.SAParams, mask: ArrayLike | None = None) -> tuple[ESState, jax.Array]:
-        """(state, the (P, n) points to evaluate): reflected samples, the mean's values where `mask` is 0."""
+    def ask(self, state: ESState, params: anneal.SAParams, mask: ArrayLike | None = None,
+            restart: ArrayLike = False) -> tuple[ESState, jax.Array]:
+        """(state, the (P, n) points to evaluate): reflected samples, the mean's values where `mask` is 0.
+        `restart` is the annealer's (a stage's start) and has no meaning here."""
+        del restart
         key, sub = jax.random.split(state.key)
         samples, es = self._es.ask(sub, state.es, self._params(params))
         asked = anneal.reflect(samples)
@@ -148,10 +151,12 @@ class Strategy:
         return state._replace(es=es, asked=asked, mask=mask, key=key), points
 
     def tell(self, state: ESState, proposals: ArrayLike, f_new: ArrayLike, params: anneal.SAParams,
-             reheat: ArrayLike = False, aux_new: Any = None) -> ESState:
+             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
+             valid: ArrayLike | None = None) -> ESState:
         """Update evosax with the asked samples and the costs of `proposals` (the points `ask`
-        returned), and each slot's best. `reheat` is the annealer's and has no meaning here."""
-        del reheat
+        returned), and each slot's best. `restart`, `cool` and `valid` are the annealer's (its
+        temperature schedule) and have no meaning here."""
+        del restart, cool, valid
         proposals = jnp.asarray(proposals, jnp.float32)
         f_new = jnp.asarray(f_new, jnp.float32)
         key, sub = jax.random.split(state.key)

@@ -78,6 +78,24 @@ def parts(terms: Terms, wt: Weights, cfg: Scales) -> dict:
             "nonfinite": cfg.nonfinite_penalty * jnp.asarray(terms.nonfinite).astype(dtype)}
 
 
+def term_vector(terms: Terms) -> jax.Array:
+    """(..., 9) the terms as float32 columns in `Terms` order (bools as 0/1)."""
+    return jnp.stack([jnp.asarray(t).astype(jnp.float32) for t in terms], axis=-1)
+
+
+def from_vector(v: jax.Array) -> Terms:
+    """`term_vector`'s inverse, every field float32 (a mean's `fell` is a share)."""
+    return Terms(*(v[..., i] for i in range(len(Terms._fields))))
+
+
+def coefficients(wt: Weights, cfg: Scales) -> jax.Array:
+    """(9,) U's coefficient of each term: U = term_vector(terms) @ coefficients wherever U is
+    finite, since U is linear in the terms (`parts`)."""
+    unit = Terms(*([jnp.float32(0.0)] * len(Terms._fields)))
+    return jnp.stack([sum(parts(unit._replace(**{name: jnp.float32(1.0)}), wt, cfg).values())
+                      for name in Terms._fields])
+
+
 def cost(terms: Terms, wt: Weights, cfg: Scales) -> jax.Array:
     """U for one rollout's terms (broadcasts over leading axes)."""
     p = parts(terms, wt, cfg)

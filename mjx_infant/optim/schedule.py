@@ -73,7 +73,9 @@ class StageRow(NamedTuple):
     eye: jax.Array
     reflex: jax.Array  # 1.0 on, 0.0 off
     mask: jax.Array  # (n,) 0/1 over the flat parameter vector
-    stage_start: jax.Array  # bool: first iteration of a stage (after the first)
+    stage_start: jax.Array  # bool: first iteration of a stage (the run's first included)
+    stage_iteration: jax.Array  # iterations of this stage before this one
+    stage_length: jax.Array  # the stage's iterations
 
 
 def lookup(table: StageRow, iteration) -> StageRow:
@@ -119,5 +121,7 @@ def make(cfg: ScheduleConfig, space: Space) -> Schedule:
                   alpha_fraction=np.asarray(jax.vmap(alpha)(its), np.float32),
                   eye=np.asarray([st.eye for st in stages], np.float32)[stage],
                   reflex=np.asarray([float(st.reflex) for st in stages], np.float32)[stage],
-                  mask=masks, stage_start=np.isin(its, ends[:-1]))
+                  mask=masks, stage_start=np.isin(its, np.concatenate([[0], ends[:-1]])),
+                  stage_iteration=(its - np.concatenate([[0], ends[:-1]])[stage]).astype(np.int32),
+                  stage_length=np.asarray([st.iterations for st in stages], np.int32)[stage])
     return Schedule(order=tuple(cfg.order), table=table)

@@ -83,6 +83,9 @@ def shardings(state, population: int, m: jax.sharding.Mesh, per_member: tuple[st
     whole = replicated(m)
 
     def field(name, value):
+        if hasattr(value, "_fields"):  # a nested state (the develop program's search and race)
+            return shardings(value, population, m, per_member, axis)
+
         def pick(leaf):
             shape = getattr(leaf, "shape", ())
             return split if name in per_member and len(shape) > axis and shape[axis] == population else whole
