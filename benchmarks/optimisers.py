@@ -1,21 +1,24 @@
 """The annealer's modes against evosax's strategies on standard functions in [0, 1]^36, at equal evaluations.
 
     python benchmarks/optimisers.py [--dims 36] [--population 16 256] [--iterations 700] [--seeds 5]
-                                    [--functions sphere rosenbrock rastrigin ackley noisy_sphere] [--t0 1.0]
+                                    [--functions sphere rosenbrock rastrigin ackley noisy_sphere] [--stage-cooling 1e-4]
                                     [--optimisers walkers chains chains+sel tempering SA CMA_ES SNES OpenES] [--out FILE]
 
 Every optimiser starts from the centre of the normalised box with the same initial step
 (`configs/paper.yaml`'s sigma0, 0.08) and sees the same box (evosax's points are clipped into it
-before evaluation; the annealer reflects). The annealer runs with `configs/paper.yaml`'s settings
-(t0 1, cooling 0.995) and `AnnealConfig`'s defaults for the rest, driven by init/ask/tell as
-`optim/develop.py` drives it; `chains+sel` is `chains` with `anneal.selection` 1 (resampling
-toward the winners). Each function has its optimum at an interior point c off the centre,
+before evaluation; the annealer reflects). The annealer runs the whole run as one stage, as
+`optim/develop.py` drives a stage: its first iteration restarts (T from the median uphill move),
+then T falls geometrically to `--stage-cooling` of that by the last iteration; `AnnealConfig`'s
+defaults for the rest. `chains+sel` is `chains` with `anneal.selection` 1 (resampling toward the
+winners). Each function has its optimum at an interior point c off the centre,
 x -> z = L (x - c) with L the usual domain's width. `noisy_sphere` is the sphere whose optimum each
 evaluation displaces by N(0, (0.01)^2 I) in unit coordinates (like a rollout's random initial
 state); there the annealer runs its noise-aware protocol (the current points re-evaluated under
 their proposals' keys, 2 evaluations per member and iteration), so the evosax strategies get twice
 the iterations, and every result is the *true* value (the mean over the noise) of the point the
-optimiser reports as its best.
+optimiser reports as its best. Every evaluation counts (the column `evals / it`); the crawl's
+develop program spends 2P + 2K rollouts per iteration (pairing and the race for the best), which
+this benchmark's oracle best (its true value) does not need.
 
 Per optimiser, function and population: the median and interquartile range over the seeds of the
 final best's value, and the evaluations the best-so-far needed to reach 1 % of the start value
@@ -82,13 +85,13 @@ def objective(name, n):
     return cost, true
 
 
-def annealer_run(optimiser, name, n, P, iters, t0=1.0):
+def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
     """(jit(seeds -> the best's true value after each iteration), evaluations per iteration).
     `optimiser`: an annealer mode, or chains+sel for `chains` with `anneal.selection` 1."""
     mode, _, sel = optimiser.partition("+")
-    a = AnnealConfig(population=P, mode=mode, t0=t0, cooling=0.995, sigma0=0.08, selection=1.0 if sel else 0.0)
+    a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if sel else 0.0)
     annealer = anneal.Annealer(pop_size=P, num_dims=n, mode=mode, ladder_ratio=a.ladder_ratio, rungs=a.rungs)
-    params = sa_params(a)
+    params = sa_params(a)._replace(cooling=jnp.float32(stage_cooling ** (1.0 / iters)))
     cost, true = objective(name, n)
     paired = FUNCTIONS[name][2]
 
@@ -101,10 +104,10 @@ def annealer_run(optimiser, name, n, P, iters, t0=1.0):
 
         def step(state, it):
             keys = jax.random.split(jax.random.fold_in(k_eval, it), P)
-            state, x_new = annealer.ask(state, params)
+            state, x_new = annealer.ask(state, params, None, it == 1)
             if paired:
                 state = annealer.recost(state, cost(state.x, keys), state.best_f)
-            state = annealer.tell(state, x_new, cost(x_new, keys), params)
+            state = annealer.tell(state, x_new, cost(x_new, keys), params, it == 1)
             return state, true(annealer.best(state)[0][None])[0]
 
         return jax.lax.scan(step, state, jnp.arange(1, iters + 1))[1]
@@ -112,8 +115,8 @@ def annealer_run(optimiser, name, n, P, iters, t0=1.0):
     return jax.jit(jax.vmap(run)), P * (1 + paired)
 
 
-def evosax_run(strategy_name, name, n, P, iters, t0=None):
-    del t0  # the strategies' own settings
+def evosax_run(strategy_name, name, n, P, iters, stage_cooling=None):
+    del stage_cooling  # the strategies' own settings
     from evosax import algorithms
     cost, true = objective(name, n)
     noisy = FUNCTIONS[name][2]
@@ -167,26 +170,27 @@ def main() -> None:
     ap.add_argument("--functions", nargs="+", default=list(FUNCTIONS), choices=list(FUNCTIONS))
     ap.add_argument("--optimisers", nargs="+", default=["walkers", "chains", "chains+sel", "tempering",
                                                          "SA", "CMA_ES", "SNES", "OpenES"])
-    ap.add_argument("--t0", type=float, default=1.0, help="the annealer's initial temperature (configs/paper.yaml's)")
+    ap.add_argument("--stage-cooling", type=float, default=1e-4,
+                    help="the annealer's final temperature over its start temperature")
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
     n = args.dims
-    table = Table(f"Machine: {bench.machine()}. {n} dimensions, {args.iterations} annealer iterations (t0 {args.t0}), "
-                  f"{args.seeds} "
+    table = Table(f"Machine: {bench.machine()}. {n} dimensions, {args.iterations} annealer iterations (one stage "
+                  f"cooling to {args.stage_cooling:g} of its start), {args.seeds} "
                   "seeds: median [IQR] of the final best's true value; median evaluations to 1 % of the start value.",
-                  "", "| function | population | optimiser | final best | evaluations to 1 % | seconds |",
-                  "|---|---:|---|---|---:|---:|")
+                  "", "| function | population | optimiser | evals / it | final best | evaluations to 1 % | seconds |",
+                  "|---|---:|---|---:|---|---:|---:|")
     seeds = jnp.arange(args.seeds)
     for name in args.functions:
         start = float(objective(name, n)[1](jnp.full((1, n), 0.5))[0])
         for P in args.population:
             for opt in args.optimisers:
                 make = annealer_run if opt.partition("+")[0] in anneal.MODES else evosax_run
-                run, evals = make(opt, name, n, P, args.iterations, args.t0)
+                run, evals = make(opt, name, n, P, args.iterations, args.stage_cooling)
                 t0 = time.perf_counter()
                 curves = jax.block_until_ready(run(seeds))
                 med, q1, q3, to_1pc = summarise(curves, evals, start)
-                table.row(f"| {name} | {P} | {opt} | {med:.3g} [{q1:.3g}, {q3:.3g}] | "
+                table.row(f"| {name} | {P} | {opt} | {evals} | {med:.3g} [{q1:.3g}, {q3:.3g}] | "
                           f"{'-' if to_1pc is None else f'{to_1pc:,.0f}'} | {time.perf_counter() - t0:.1f} |")
     table.append_to(args.out)
 

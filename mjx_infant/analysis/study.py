@@ -275,6 +275,34 @@ def arm_table(rows: list[dict], reference: str, score_rows=()) -> list[dict]:
     return out
 
 
+PHASES_MOVED = 0.02  # cycles: a final best whose relative phases moved less is still at the start's pattern
+
+
+def development(folder: SweepFolder) -> dict:
+    """Per arm, from each point's `summary.json`: how many final bests were crowned after the
+    first stage, how many have phases (relative to the left arm's) moved from the start by at
+    least PHASES_MOVED cycles, how many both, and how many stages crowned a new best."""
+    from mjx_infant.jobs.runfolder import RunFolder
+
+    out: dict = {}
+    for p in points(folder):
+        s = RunFolder(p.run_dir).summary()
+        stages = s.get("stage_bests", [])
+        if not stages:
+            continue
+        later = s["best_stage"] != s["stages"][0]
+        moved = stages[-1]["moved"]["phases"] >= PHASES_MOVED
+        a = out.setdefault(p.arm, {"seeds": 0, "after_first_stage": 0, "phases_moved": 0, "both": 0,
+                                   "stages_improved": 0, "stages": 0})
+        a["seeds"] += 1
+        a["after_first_stage"] += later
+        a["phases_moved"] += moved
+        a["both"] += later and moved
+        a["stages_improved"] += sum(st["beat_previous"] for st in stages[1:])
+        a["stages"] += len(stages) - 1
+    return out
+
+
 def _terms(row: dict, name: str) -> Terms:
     """The objective's terms stored in a metrics row, `name` a format such as 'best_{}' or '{}_mean'
     (the terms U does not read are 0)."""
@@ -328,14 +356,16 @@ def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", sc
     contrib = {arm: contributions(RunFolder(next(p.run_dir for p in pts if p.arm == arm)).metrics(), scales,
                                   ref_cfg.objective.w) for arm in arms}
     table = arm_table(rows, reference, score_rows)
+    dev = development(folder)
     out = folder.path / "study.json"
-    out.write_text(json.dumps({"rows": rows, "scores": list(score_rows), "arms": table, "contributions": contrib,
+    out.write_text(json.dumps({"rows": rows, "scores": list(score_rows), "arms": table, "development": dev,
+                               "contributions": contrib,
                                "final_weights": final._asdict(),
                                "scales": {k: float(v) for k, v in scales._asdict().items()}}, indent=1, default=_json))
     _curve_figure(folder.path / "study_curves.png", curves, [r for r in score_rows if r["which"] == "given"])
     _speed_figure(folder.path / "study_speeds.png", rows, arms)
     md = folder.path / "study.md"
-    md.write_text(_markdown(table, contrib, final, rows, reference, score_rows))
+    md.write_text(_markdown(table, contrib, final, rows, reference, score_rows, dev))
     return md
 
 
@@ -377,7 +407,7 @@ def _fmt(v, spec=".3g"):
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
 
 
-def _markdown(table, contrib, final, rows, reference, score_rows=()) -> str:
+def _markdown(table, contrib, final, rows, reference, score_rows=(), dev=None) -> str:
     lines = [f"Common final evaluation: every seed's final best and every chain's best, re-simulated for the "
              f"same time from the same start. Crawls: forward at least {CRAWL_DISTANCE} m in {CRAWL_SECONDS:g} s "
              "without falling. Intervals: 95 % Wilson. p: two-sided Mann-Whitney U of the seeds' speeds against "
@@ -394,6 +424,14 @@ def _markdown(table, contrib, final, rows, reference, score_rows=()) -> str:
                      f"{_fmt(a['p_vs_reference'], '.2g')} | {_fmt(a['score_median'])} | "
                      f"{_fmt(a['p_score_vs_reference'], '.2g')} | {a['fell']} | {a['limit_cycles']} | "
                      + ", ".join(f"{g} {n}" for g, n in a["gaits"].items()) + " |")
+    if dev:
+        lines += ["", "What the search moved, per arm: final bests crowned after the first stage (by the race on fresh "
+                  f"rollouts), final bests whose phases moved at least {PHASES_MOVED} cycle from the start (relative "
+                  "to the left arm's), both, and the stage changes after which a stage crowned a new best:", "",
+                  "| arm | found after stage 1 | phases moved | both | stages that improved |", "|---|---:|---:|---:|---:|"]
+        for arm, d in dev.items():
+            lines.append(f"| {arm} | {d['after_first_stage']} / {d['seeds']} | {d['phases_moved']} / {d['seeds']} | "
+                         f"{d['both']} / {d['seeds']} | {d['stages_improved']} / {d['stages']} |")
     lines += ["", "Each seed's final best:", "",
               "| arm | seed | crawls | forward in 5 s m | fell at s | gait | D % | stride CV | roll | speed m/s | CoT |",
               "|---|---|---|---:|---:|---|---:|---:|---|---:|---:|"]

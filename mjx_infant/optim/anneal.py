@@ -45,10 +45,15 @@ One iteration, for each of the P members of the population:
   barriers, not to the noise. A restart is absolute, so stage changes never compound (a
   multiplicative reheat r against n iterations of cooling c raises T stage after stage whenever
   r > 1/c^n).
-- Adapt the step size multiplicatively toward the target acceptance rate,
-  sigma <- clip(sigma * exp(adapt_rate * (accepted - target_accept)), sigma_min, sigma_max).
-  In expectation log sigma drifts by adapt_rate * (P(accept) - target_accept), so it settles
-  where the acceptance rate is `target_accept`; `adapt_rate = 0` keeps sigma fixed.
+- Adapt the step size multiplicatively toward the target acceptance rate, and away from steps
+  that fall: sigma <- clip(sigma * exp(adapt_rate * s), sigma_min, sigma_max) with
+  s = accepted - target_accept, or min(that, max_fall - fell) where fell > max_fall; `fell`
+  is the share (a walker's: the population's; a chain's: 0 or 1) of proposals that fell
+  from current points that stand (the caller's `valid` and `standing`; a proposal from a
+  fallen point says nothing about the step). In expectation log sigma settles where the
+  acceptance rate is `target_accept` and no more than `max_fall` of the steps from standing
+  points fall (a proposal that falls is a rollout wasted, and near a fall boundary the
+  acceptance target alone shrinks the step too slowly); `adapt_rate = 0` keeps sigma fixed.
 
 Modes (`Annealer.mode`):
 
@@ -112,6 +117,7 @@ class SAParams(NamedTuple):
     target_accept: jax.Array  # acceptance rate the step size adapts toward, e.g. 0.3
     adapt_rate: jax.Array  # step-size adaptation rate; 0 keeps sigma fixed
     stage_accept: jax.Array = 0.5  # a restart's T accepts the median uphill move with this probability
+    max_fall: jax.Array = 1.0  # the step size shrinks while more steps than this from standing points fall
     selection: jax.Array = 0.0  # "chains": strength of the resampling after each Metropolis step; 0: none
     step_scale: jax.Array = 1.0  # () or (n,): each coordinate's step, relative to sigma
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
@@ -216,7 +222,8 @@ class Annealer:
         return SAParams(t0=jnp.asarray(1.0), cooling=jnp.asarray(0.995), t_min=jnp.asarray(1e-6),
                         sigma0=jnp.asarray(0.1), sigma_min=jnp.asarray(1e-4), sigma_max=jnp.asarray(0.5),
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
-                        stage_accept=jnp.asarray(0.5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
+                        stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0), selection=jnp.asarray(0.0),
+                        step_scale=jnp.asarray(1.0),
                         jump=jnp.asarray(0.0))
 
     # --- temperatures -------------------------------------------------------------------------
@@ -292,13 +299,15 @@ class Annealer:
 
     def tell(self, state: SAState, proposals: ArrayLike, f_new: ArrayLike, params: SAParams,
              restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None) -> SAState:
+             valid: ArrayLike | None = None, standing: ArrayLike | None = None) -> SAState:
         """Restart (a stage's start temperature and step size), Metropolis step, best update,
         replica exchange ("tempering"), selection ("chains"), cooling with the walkers'
         resampling, step-size adaptation.
 
         `restart`: set T from this iteration's uphill moves among `valid` proposals ((P,) bool;
         None: all) before the Metropolis test. `cool`: lower T by `params.cooling` after it.
+        `standing` ((P,) bool; None: all): the current points that did not fall, so that a
+        proposal that is not `valid` from a standing point counts as a step that fell.
         """
         dtype = state.x.dtype
         proposals = jnp.asarray(proposals, dtype)
@@ -326,9 +335,15 @@ class Annealer:
         best_aux = None if aux is None else _select(better, aux, state.best_aux)
 
         acc = accepted.astype(dtype)
-        if self.mode == "walkers":
+        fell = jnp.zeros_like(acc) if valid is None else (~jnp.asarray(valid, bool)).astype(dtype)
+        stood = jnp.ones_like(acc) if standing is None else jnp.asarray(standing, bool).astype(dtype)
+        fell = fell * stood
+        if self.mode == "walkers":  # shares over the population (the fall share over the standing members)
             acc = jnp.broadcast_to(jnp.mean(acc), acc.shape)
-        sigma = state.sigma * jnp.exp(params.adapt_rate * (acc - params.target_accept))
+            fell = jnp.broadcast_to(jnp.sum(fell) / jnp.maximum(jnp.sum(stood), 1.0), fell.shape)
+        signal = jnp.where(fell > params.max_fall, jnp.minimum(acc - params.target_accept, params.max_fall - fell),
+                           acc - params.target_accept)
+        sigma = state.sigma * jnp.exp(params.adapt_rate * signal)
         sigma = jnp.clip(sigma, params.sigma_min, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,

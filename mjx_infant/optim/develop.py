@@ -79,6 +79,8 @@ class AnnealConfig:
     sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
     sigma_max: float = param(0.15, lo=0, lo_open=True, hi=1.0)
     target_accept: float = param(0.3, lo=0.01, hi=0.99)
+    max_fall: float = param(0.3, lo=0.0, hi=1.0, doc="the step size shrinks while more than this share of the "
+                                                     "proposals from standing points fall (1: off)")
     adapt_rate: float = param(0.3, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
     phase_step: float = param(0.5, lo=0.0, lo_open=True, hi=10.0,
                               doc="the phases' step over the gains' (a phase's unit is one cycle)")
@@ -160,15 +162,18 @@ class Development(NamedTuple):
     rollouts_per_iteration: int  # the search's (P, or 2P when paired) plus the race's 2K
 
 
-def sa_params(cfg: AnnealConfig, sp: Space) -> anneal.SAParams:
+def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
+    """The annealer's settings of `cfg`; without a parameter space (a test function) every
+    coordinate takes the same step."""
     f = jnp.float32
-    scale = np.ones(sp.size, np.float32)
-    scale[sp.group_mask(("gamma",)) > 0] = cfg.phase_step
-    scale[sp.group_mask(("twist",)) > 0] = cfg.twist_step
+    scale = np.ones(sp.size if sp else 1, np.float32)
+    if sp:
+        scale[sp.group_mask(("gamma",)) > 0] = cfg.phase_step
+        scale[sp.group_mask(("twist",)) > 0] = cfg.twist_step
     return anneal.SAParams(t0=f(cfg.t0), cooling=f(1.0), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
-                           stage_accept=f(cfg.stage_accept), selection=f(cfg.selection),
+                           stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall), selection=f(cfg.selection),
                            step_scale=jnp.asarray(scale), jump=f(cfg.jump))
 
 
@@ -294,9 +299,10 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
                                                        sa.best_aux, sa.aux))
             f_new = objective.cost(terms, wt, kn.scales)
             valid = ~terms.fell & ~terms.nonfinite
+            standing = ~sa.aux.fell & ~sa.aux.nonfinite  # the current points' terms: fresh (paired) or stored
             cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
             sa = strategy.tell(sa, proposals, f_new, sa_params, restart=point.stage_start, cool=cool,
-                               aux_new=terms, valid=valid)
+                               aux_new=terms, valid=valid, standing=standing)
             index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
             t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
             coef = objective.coefficients(wt, kn.scales)
