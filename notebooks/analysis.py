@@ -27,19 +27,21 @@ from mjx_infant import analysis
 RUN_DIR = Path(os.environ.get("MJX_INFANT_RUN", "runs/quick"))
 run = analysis.load(RUN_DIR)
 print(f"{RUN_DIR}: {run.summary['iterations_done']} / {run.summary['iterations_total']} iterations, "
-      f"stages {run.summary['stages']}, best U {run.summary['best_U']:.4f}")
+      f"stages {run.summary['stages']}, best U {run.summary['best_U_mean']:.4f} ± {run.summary['best_U_std']:.4f} "
+      f"(found in stage {run.summary['best_stage']})")
 
 # %% [markdown]
 # ## Training profile: best U and the population, per iteration
 
 # %%
 iterations = np.array([m["iteration"] for m in run.metrics])
-best_u = np.array([m["best_U"] for m in run.metrics])
+best_u = np.array([m["best_U_mean"] for m in run.metrics])  # the race's champion: a mean over fresh rollouts
 stage = [m["stage_name"] for m in run.metrics]
 for name in dict.fromkeys(stage):
     rows = [i for i, s in enumerate(stage) if s == name]
     print(f"{name:>10}: iterations {iterations[rows[0]]}-{iterations[rows[-1]]}, best U {best_u[rows[-1]]:.4f}, "
-          f"mean acceptance {np.mean([run.metrics[i]['acceptance'] for i in rows]):.2f}")
+          f"mean acceptance {np.mean([run.metrics[i]['acceptance'] for i in rows]):.2f}, "
+          f"proposals fell {np.mean([run.metrics[i]['fell_mean'] for i in rows]):.2f}")
 
 # %% [markdown]
 # ## Trained against untrained: re-simulated with traces

@@ -169,41 +169,46 @@ def _random_tells(annealer, params, n=6, restart_at=-1):
     return state
 
 
-def _restart(annealer, params, f_new, valid, temperature=None, cool=False):
+def _restart(annealer, params, f_new, df=None, temperature=None, cool=False):
     """One tell with restart=True from a population whose current costs are all 0."""
     P = annealer.pop_size
     state = init(annealer, jax.random.key(3), jnp.full(annealer.num_dims, 0.5), jnp.zeros(P), params)
     if temperature is not None:
         state = state._replace(temperature=jnp.full(P, temperature, jnp.float32))
     state, x_new = ask(annealer, state, params, None, True)
-    return tell(annealer, state, x_new, jnp.asarray(f_new, jnp.float32), params, True, cool, None,
-                jnp.asarray(valid))
+    return tell(annealer, state, x_new, jnp.asarray(f_new, jnp.float32), params, True, cool, None, None, None,
+                None if df is None else jnp.asarray(df, jnp.float32))
 
 
 @pytest.mark.parametrize("mode", ["chains", "walkers"])
 def test_restart_sets_an_absolute_stage_temperature(mode):
-    """A stage's T accepts its median valid uphill move with probability stage_accept, whatever T
-    was before (no compounding), with the step size back at sigma0; a move that fell is left out."""
+    """A stage's T accepts its median uphill move with probability stage_accept, whatever T was
+    before (no compounding), with the step size back at sigma0. The uphill moves are the
+    caller's `df` (the develop program's: U without the fall penalty), by default f' - f."""
     annealer = Annealer(pop_size=8, num_dims=2, mode=mode)
     params = params_for(annealer, t0=123.0, cooling=0.5, stage_accept=0.5, sigma0=0.07, adapt_rate=0.0)
-    f_new = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, -1.0, 9.0]
-    valid = [True] * 7 + [False]  # the 9.0 fell
-    expected = 0.35 / np.log(2.0)  # the median of 0.1 ... 0.6
+    f_new = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, -1.0, 9.0]  # the 9.0 fell: a penalty of 5 over a relief of 0.05
+    df = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, -1.0, 0.05]
+    expected = 0.3 / np.log(2.0)  # the median of 0.05, 0.1, ..., 0.6
     for before in (None, 1e-4, 50.0):
-        out = _restart(annealer, params, f_new, valid, before)
+        out = _restart(annealer, params, f_new, df, before)
         np.testing.assert_allclose(np.asarray(out.temperature), expected, rtol=1e-5)
         np.testing.assert_allclose(np.asarray(out.sigma), 0.07, rtol=1e-6)
-    # accepted at the new T: the improvement always, the 9.0 (at T 0.5) almost never
+    # the Metropolis test of that iteration runs at the new T: the improvement is accepted, the fall
+    # (9.0 at T 0.43) almost never
     assert bool(out.accepted[6])
-    np.testing.assert_allclose(np.asarray(_restart(annealer, params, f_new, valid, cool=True).temperature),
+    np.testing.assert_allclose(np.asarray(_restart(annealer, params, f_new, df, cool=True).temperature),
                                expected * 0.5, rtol=1e-5)
+    # without df, the cost differences themselves: the median of 0.1, ..., 0.6 and 9.0
+    np.testing.assert_allclose(np.asarray(_restart(annealer, params, f_new).temperature), 0.4 / np.log(2.0),
+                               rtol=1e-5)
     # another acceptance probability: T = median / ln(1 / p)
     p = params._replace(stage_accept=jnp.float32(0.1))
-    np.testing.assert_allclose(np.asarray(_restart(annealer, p, f_new, valid).temperature), 0.35 / np.log(10.0),
+    np.testing.assert_allclose(np.asarray(_restart(annealer, p, f_new, df).temperature), 0.3 / np.log(10.0),
                                rtol=1e-5)
-    # no valid uphill move: T stays where it was
-    np.testing.assert_allclose(np.asarray(_restart(annealer, params, f_new, [False] * 6 + [True, False], 2.0)
-                                          .temperature), 2.0, rtol=1e-6)
+    # no uphill move: T stays where it was
+    np.testing.assert_allclose(np.asarray(_restart(annealer, params, f_new, -np.ones(8), 2.0).temperature), 2.0,
+                               rtol=1e-6)
 
 
 def test_chains_cool_geometrically_to_the_floor():
@@ -385,7 +390,7 @@ def test_tempering_ladder():
     state = _random_tells(annealer, params)
     np.testing.assert_allclose(np.asarray(state.temperature), 0.5 * 0.9 ** 6 * ladder, rtol=1e-5)
     # a restart sets the top rung from the uphill moves, and the ladder hangs below it
-    out = _restart(annealer, params, [0.2, 0.4, 0.6, -1.0, 0.8], [True] * 5, 7.0)
+    out = _restart(annealer, params, [0.2, 0.4, 0.6, -1.0, 0.8], None, 7.0)
     np.testing.assert_allclose(np.asarray(out.temperature), 0.5 / np.log(2.0) * ladder, rtol=1e-5)
     params = params_for(annealer, t0=1.0, cooling=0.5, t_min=0.05)  # the floor holds every rung
     state = _random_tells(annealer, params, n=2)

@@ -175,7 +175,8 @@ def test_develop_runs_and_keeps_frozen_groups(reference):
     best = _flat(json.loads((run / "best_params.json").read_text()))
     start = _flat(sp.to_json(sp.from_unit(x0)))
     assert never.any() and np.array_equal(best[never], start[never])
-    assert not np.array_equal(best, start)  # and the search moved the others
+    moved = RunFolder(run).chains_best()[0]  # the members' bests (the run's best is the race's, and may still be x0)
+    assert np.all(moved[:, never] == np.asarray(x0)[never]) and np.any(moved[:, ~never] != np.asarray(x0)[~never])
 
 
 @pytest.mark.parametrize("reference", ["cma_es"], indirect=True)  # one strategy: its state is a PyTree like any

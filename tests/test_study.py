@@ -69,10 +69,12 @@ def test_study_of_a_tiny_sweep(tmp_path):
     assert len(scores) == 5 and all(np.isfinite(s["score"]) and s["score_sd"] >= 0 for s in scores.values())
     arms = {a["arm"]: a for a in data["arms"]}
     assert arms["paper"]["seeds"] == 2 and arms["paper"]["chains"] == 4
-    assert not any(r["crawls"] for r in rows if r["which"] != "given")  # 4 iterations of 2 chains grow no crawl
+    dev = data["development"]  # what the search moved, per arm, from each point's summary
+    assert set(dev) == {"paper", "final-only"} and all(d["seeds"] == 2 for d in dev.values())
+    assert dev["paper"]["stages"] == 2 * 3 and dev["final-only"]["stages"] == 0
     assert [s["stage"] for s in data["contributions"]["paper"]] == ["tones", "primitive", "efficient", "bipedal"]
     text = (out / "study.md").read_text()
-    assert "| paper | 0 / 2 |" in text and (out / "study_curves.png").stat().st_size > 0
+    assert "| paper | " in text and "found after stage 1" in text and (out / "study_curves.png").stat().st_size > 0
     assert "| diagonal.json | given |" in text  # the given set's criteria and its common score
     exported = tmp_path / "results"
     assert (exported / "study.md").read_text() == text

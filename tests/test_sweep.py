@@ -93,7 +93,7 @@ def test_numeric_keys_do_not_change_the_program():
     """A config that differs from another in every NUMERIC key compiles to the same program:
     make_run bakes none of those numbers in (they all arrive through Knobs)."""
     tiny = [f"{k}={json.dumps(v)}" for k, v in TINY.items()]
-    a = mjx_infant.load(ROOT / "configs/quick.yaml", tiny)
+    a = mjx_infant.load(ROOT / "configs/quick.yaml", tiny + ["anneal.init_spread=0.05"])  # spread in both
     b = mjx_infant.load(ROOT / "configs/quick.yaml", tiny + [
         "anneal.seed=3", "anneal.t0=0.2", "anneal.stage_cooling=0.3", "anneal.t_min=0.01", "anneal.sigma0=0.1",
         "anneal.sigma_min=0.01", "anneal.sigma_max=0.2", "anneal.target_accept=0.4", "anneal.adapt_rate=0.1",

@@ -34,8 +34,9 @@ One iteration, for each of the P members of the population:
   with the winners"). A state moves with its point, cost, `aux`, temperature and step size; each
   member's best stays its own.
 - Temperature: `tell(..., restart=True)` (the caller does it at the first iteration of every
-  developmental stage) sets T from the landscape: the median uphill cost difference d of this
-  iteration's proposals (those the caller marks `valid`, e.g. the ones that did not fall) gives
+  developmental stage) sets T from the landscape: the median uphill difference d of this
+  iteration's proposals (`df`, by default f' - f; the develop program leaves the fall penalty
+  out, so that d measures the landscape's relief and not the barrier of a fall) gives
   T = d / ln(1 / stage_accept), so that a typical uphill move is accepted with probability
   `params.stage_accept`, whatever the objective's units and whatever T was before. The step sizes
   return to `sigma0`, so that the groups a stage unfreezes start searching at full stride. The
@@ -174,12 +175,12 @@ def _as_key(key: jax.Array) -> jax.Array:
     return jax.random.wrap_key_data(key)  # a raw uint32 key from jax.random.PRNGKey
 
 
-def stage_temperature(df: ArrayLike, valid: ArrayLike, accept: ArrayLike) -> jax.Array:
-    """The temperature at which the median uphill difference of `df` (over the finite, positive
-    entries where `valid`) is accepted with probability `accept`: median / ln(1 / accept). NaN when
-    there is no such entry (the caller keeps its temperature)."""
+def stage_temperature(df: ArrayLike, accept: ArrayLike) -> jax.Array:
+    """The temperature at which the median uphill difference of `df` (over its finite, positive
+    entries) is accepted with probability `accept`: median / ln(1 / accept). NaN when there is no
+    such entry (the caller keeps its temperature)."""
     df = jnp.asarray(df)
-    up = jnp.isfinite(df) & (df > 0) & jnp.asarray(valid, bool)
+    up = jnp.isfinite(df) & (df > 0)
     typical = jnp.nanmedian(jnp.where(up, df, jnp.nan))
     return jnp.where(jnp.any(up), typical / -jnp.log(accept), jnp.nan)
 
@@ -234,13 +235,12 @@ class Annealer:
             return jnp.ones(self.pop_size, dtype)
         return jnp.asarray(self.ladder_ratio, dtype) ** -jnp.mod(jnp.arange(self.pop_size), self.rungs).astype(dtype)
 
-    def _restart(self, state: SAState, f_new, params: SAParams, restart, valid) -> SAState:
-        """A stage's start: T from this iteration's uphill differences (the top rung's in
+    def _restart(self, state: SAState, df, params: SAParams, restart) -> SAState:
+        """A stage's start: T from this iteration's uphill differences `df` (the top rung's in
         "tempering", the ladder below it), the step sizes back at sigma0. Where no proposal went
         uphill, T stays."""
         dtype = state.x.dtype
-        t = stage_temperature(f_new - state.f, jnp.ones(self.pop_size, bool) if valid is None else valid,
-                              params.stage_accept).astype(dtype)
+        t = stage_temperature(df, params.stage_accept).astype(dtype)
         top = jnp.where(jnp.isnan(t), state.temperature[0] / self._ladder(dtype)[0], t)
         temperature = jnp.maximum(top * self._ladder(dtype), params.t_min).astype(dtype)
         restart = jnp.asarray(restart, bool)
@@ -299,20 +299,22 @@ class Annealer:
 
     def tell(self, state: SAState, proposals: ArrayLike, f_new: ArrayLike, params: SAParams,
              restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None, standing: ArrayLike | None = None) -> SAState:
+             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
+             df: ArrayLike | None = None) -> SAState:
         """Restart (a stage's start temperature and step size), Metropolis step, best update,
         replica exchange ("tempering"), selection ("chains"), cooling with the walkers'
         resampling, step-size adaptation.
 
-        `restart`: set T from this iteration's uphill moves among `valid` proposals ((P,) bool;
-        None: all) before the Metropolis test. `cool`: lower T by `params.cooling` after it.
-        `standing` ((P,) bool; None: all): the current points that did not fall, so that a
-        proposal that is not `valid` from a standing point counts as a step that fell.
+        `restart`: set T from this iteration's uphill moves `df` ((P,); None: f_new - f) before
+        the Metropolis test. `cool`: lower T by `params.cooling` after it. `valid` ((P,) bool;
+        None: all): the proposals that did not fall; `standing` ((P,) bool; None: all): the
+        current points that did not fall, so that a proposal that is not `valid` from a
+        standing point counts as a step that fell.
         """
         dtype = state.x.dtype
         proposals = jnp.asarray(proposals, dtype)
         f_new = jnp.asarray(f_new, dtype)
-        state = self._restart(state, f_new, params, restart, valid)
+        state = self._restart(state, f_new - state.f if df is None else jnp.asarray(df, dtype), params, restart)
         key, k_accept, k_swap = jax.random.split(state.key, 3)
 
         # Metropolis: log u < -(f' - f) / T; non-finite f' never, finite f' over a non-finite f always

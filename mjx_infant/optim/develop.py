@@ -18,8 +18,8 @@ every iteration both costs are recomputed from the stored terms under that itera
 compares costs measured under two objectives.
 
 Every stage starts afresh on the landscape it opens (`anneal`): at its first iteration the
-temperature is set so that the median uphill move among the proposals that did not fall is
-accepted with probability `anneal.stage_accept`, the step sizes return to `anneal.sigma0`, and
+temperature is set so that the median uphill move among the proposals, measured without the
+fall and blow-up penalties, is accepted with probability `anneal.stage_accept`, the step sizes return to `anneal.sigma0`, and
 each member's best is reset to its current point (the stage's own bests); over the stage T falls
 geometrically to `anneal.stage_cooling` times its start, one step every `anneal.sweeps`
 iterations (the walkers resample at each step).
@@ -300,9 +300,15 @@ def make_run(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConf
             f_new = objective.cost(terms, wt, kn.scales)
             valid = ~terms.fell & ~terms.nonfinite
             standing = ~sa.aux.fell & ~sa.aux.nonfinite  # the current points' terms: fresh (paired) or stored
+            # a stage's temperature from the relief of its moves: U without the fall and blow-up penalties
+            def bare(t):
+                return objective.cost(t._replace(fell=jnp.zeros_like(t.fell), nonfinite=jnp.zeros_like(t.nonfinite)),
+                                      wt, kn.scales)
+
+            df = bare(terms) - bare(sa.aux)
             cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
             sa = strategy.tell(sa, proposals, f_new, sa_params, restart=point.stage_start, cool=cool,
-                               aux_new=terms, valid=valid, standing=standing)
+                               aux_new=terms, valid=valid, standing=standing, df=df)
             index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
             t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
             coef = objective.coefficients(wt, kn.scales)

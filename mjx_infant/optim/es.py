@@ -152,11 +152,12 @@ class Strategy:
 
     def tell(self, state: ESState, proposals: ArrayLike, f_new: ArrayLike, params: anneal.SAParams,
              restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None, standing: ArrayLike | None = None) -> ESState:
+             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
+             df: ArrayLike | None = None) -> ESState:
         """Update evosax with the asked samples and the costs of `proposals` (the points `ask`
-        returned), and each slot's best. `restart`, `cool`, `valid` and `standing` are the
+        returned), and each slot's best. `restart`, `cool`, `valid`, `standing` and `df` are the
         annealer's (its temperature and step-size control) and have no meaning here."""
-        del restart, cool, valid, standing
+        del restart, cool, valid, standing, df
         proposals = jnp.asarray(proposals, jnp.float32)
         f_new = jnp.asarray(f_new, jnp.float32)
         key, sub = jax.random.split(state.key)

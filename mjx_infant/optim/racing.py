@@ -18,7 +18,9 @@ fresh rollout it has had, and which must be beaten on fresh rollouts:
 Costs are linear in the rollout terms (`objective.coefficients`), so the champion keeps the sums
 of its terms and of their outer products (`s1`, `s2`), and its mean and standard deviation are
 exact under whatever weights the stage schedule has reached: a weight change never mixes two
-objectives. Pure `init / update`, like an optax transformation.
+objectives. The sums are taken about `shift`, the mean of the champion's first rollouts, so that
+float32 keeps the spread of nearly equal rollouts instead of cancelling it. Pure
+`init / update`, like an optax transformation.
 """
 from __future__ import annotations
 
@@ -34,7 +36,8 @@ from mjx_infant.optim import objective
 class Race(NamedTuple):
     point: jax.Array  # (n,) the champion
     count: jax.Array  # () its fresh rollouts so far
-    s1: jax.Array  # (m,) the sums of its terms (`objective.term_vector`)
+    shift: jax.Array  # (m,) the mean terms of its first race, the origin of the sums
+    s1: jax.Array  # (m,) the sums of its terms (`objective.term_vector`) minus shift
     s2: jax.Array  # (m, m) the sums of their outer products
     stage: jax.Array  # () int32: the stage index in which it was crowned
     crowned: jax.Array  # () int32: the iteration at which it was crowned (-1: the start point)
@@ -42,15 +45,16 @@ class Race(NamedTuple):
     raced_f: jax.Array  # (P,) its mean cost over that race's K rollouts (inf: never raced)
 
 
-def _sums(terms: Terms) -> tuple[jax.Array, jax.Array, jax.Array]:
-    v = objective.term_vector(terms)  # (K, m)
+def _sums(terms: Terms, shift: jax.Array) -> tuple[jax.Array, jax.Array, jax.Array]:
+    v = objective.term_vector(terms) - shift  # (K, m)
     return jnp.asarray(v.shape[0], jnp.float32), jnp.sum(v, 0), v.T @ v
 
 
 def init(x0: jax.Array, terms: Terms, pop_size: int) -> Race:
     """The start point as champion, with the terms of its K fresh rollouts ((K,) leaves)."""
-    count, s1, s2 = _sums(terms)
-    return Race(point=x0, count=count, s1=s1, s2=s2, stage=jnp.zeros((), jnp.int32),
+    shift = jnp.mean(objective.term_vector(terms), 0)
+    count, s1, s2 = _sums(terms, shift)
+    return Race(point=x0, count=count, shift=shift, s1=s1, s2=s2, stage=jnp.zeros((), jnp.int32),
                 crowned=jnp.full((), -1, jnp.int32), raced=jnp.broadcast_to(x0, (pop_size,) + x0.shape),
                 raced_f=jnp.full((pop_size,), jnp.inf, jnp.float32))
 
@@ -74,12 +78,13 @@ def update(race: Race, index: jax.Array, x: jax.Array, challenger_terms: Terms, 
     vc, vk = objective.term_vector(challenger_terms), objective.term_vector(champion_terms)
     mean_c = jnp.mean(vc @ coef)
     wins = (index >= 0) & (mean_c < jnp.mean(vk @ coef))
-    count_c, s1_c, s2_c = _sums(challenger_terms)
-    count_k, s1_k, s2_k = _sums(champion_terms)
+    shift_c = jnp.mean(vc, 0)
+    count_c, s1_c, s2_c = _sums(challenger_terms, shift_c)
+    count_k, s1_k, s2_k = _sums(champion_terms, race.shift)
     slot = jnp.arange(race.raced.shape[0]) == index
     raced = jnp.where(slot[:, None], x, race.raced)
     return Race(point=jnp.where(wins, x, race.point),
-                count=jnp.where(wins, count_c, race.count + count_k),
+                count=jnp.where(wins, count_c, race.count + count_k), shift=jnp.where(wins, shift_c, race.shift),
                 s1=jnp.where(wins, s1_c, race.s1 + s1_k), s2=jnp.where(wins, s2_c, race.s2 + s2_k),
                 stage=jnp.where(wins, stage, race.stage).astype(jnp.int32),
                 crowned=jnp.where(wins, iteration, race.crowned).astype(jnp.int32), raced=raced,
@@ -88,11 +93,11 @@ def update(race: Race, index: jax.Array, x: jax.Array, challenger_terms: Terms, 
 
 def stats(race: Race, coef: jax.Array) -> tuple[jax.Array, jax.Array]:
     """The champion's mean cost and its standard deviation over its rollouts (ddof 1)."""
-    mean_v = race.s1 / race.count
-    cov = (race.s2 - race.count * jnp.outer(mean_v, mean_v)) / jnp.maximum(race.count - 1.0, 1.0)
-    return mean_v @ coef, jnp.sqrt(jnp.maximum(coef @ cov @ coef, 0.0))
+    d = race.s1 / race.count
+    cov = (race.s2 - race.count * jnp.outer(d, d)) / jnp.maximum(race.count - 1.0, 1.0)
+    return (race.shift + d) @ coef, jnp.sqrt(jnp.maximum(coef @ cov @ coef, 0.0))
 
 
 def mean_terms(race: Race) -> Terms:
     """The champion's mean terms (`fell` and `nonfinite` as the share of its rollouts)."""
-    return objective.from_vector(race.s1 / race.count)
+    return objective.from_vector(race.shift + race.s1 / race.count)
