@@ -208,9 +208,14 @@ def test_quick_config_end_to_end(tmp_path, cache):
     summary, metrics = _results(run)
     # The README's main job runs the fastest engine here, and its run folder names it for resume.
     assert f"impl: {'c' if jax.default_backend() == 'cpu' else 'jax'}" in (run / "config.yaml").read_text()
-    assert summary["finished"] and summary["iterations_done"] == 70 and len(metrics) == 70
+    assert summary["finished"] and summary["iterations_done"] == 50 and len(metrics) == 50
     assert all(map(lambda m: m["best_U_mean"] == m["best_U_mean"], metrics))  # no NaN anywhere in the log
-    # it grows a crawl from the untrained start (which falls: test_crawl): the final best falls in none of its
-    # fresh rollouts and covers at least 0.2 m in 5 s (the study's criterion), and a later stage improved on the first
+    # it grows a crawl from the untrained start: the final best falls in none of its fresh rollouts, a later stage
+    # improved on the first, and re-simulated for 10 s as `analyze` does it crawls on where the untrained robot falls
     assert summary["best_terms"]["fell"] == 0.0 and summary["best_terms"]["forward"] > 0.2, summary["best_terms"]
     assert summary["best_stage"] != "tones" and any(s["beat_previous"] for s in summary["stage_bests"][1:])
+    from mjx_infant import analysis
+    _, sims = analysis.resimulate(analysis.load(run), seconds=10.0)
+    (trained, _), (untrained, _) = sims["best"], sims["initial"]
+    assert not trained["fell"] and float(trained["forward"]) > 1.0, trained
+    assert untrained["fell"] and float(untrained["fall_time"]) < 2.0

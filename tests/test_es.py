@@ -23,10 +23,10 @@ N, P = 36, 8
 PARAMS = anneal.Annealer.default_params()._replace(sigma0=jnp.float32(0.08))
 # 4 members, 0.3 s episodes, two stages of 2 iterations, a chunk (and a checkpoint) every 2. Primitive
 # (alpha 0.5) before tones (0.9): the change raises every cost, so a best left on the old weights
-# would stay the lowest and show in best_U.
+# would stay the lowest and show in best_U. From the hand-set crawl, where 4 generations find better points.
 TINY = ["anneal.population=4", "anneal.best_evals=2", "episode.seconds=0.3", "schedule.order=[primitive, tones]",
         "schedule.stages.tones.iterations=2", "schedule.stages.primitive.iterations=2", "schedule.ramp=1",
-        "run.chunk=2", "run.checkpoint_every=2"]
+        "run.chunk=2", "run.checkpoint_every=2", f"anneal.initial={ROOT / 'configs/params/diagonal.json'}"]
 
 
 def _sphere(x):

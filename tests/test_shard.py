@@ -37,15 +37,17 @@ def _metrics(run):
 
 
 def _close(a, b):
-    """Same decisions, and every number equal to float32 rounding: XLA compiles a different
-    program for 1 chain per device than for 4 on one, so sums may round differently (~1e-7)."""
+    """Same decisions, and every number equal to float32 rounding carried through the physics: XLA
+    compiles a different program for 1 chain per device than for 4 on one, so sums may round
+    differently (~1e-7), and an 0.6 s rollout of the next iteration's proposals amplifies that to
+    a few 1e-5 (distance_max: 4e-5 relative measured)."""
     ma, mb = _metrics(a), _metrics(b)
     assert [m["iteration"] for m in mb] == list(range(8))
     for x, y in zip(ma, mb):
         assert x["acceptance"] == y["acceptance"] and x["stage"] == y["stage"]
         for k, v in x.items():
             if isinstance(v, float):
-                assert v == pytest.approx(y[k], rel=1e-5, abs=1e-6), k
+                assert v == pytest.approx(y[k], rel=1e-4, abs=1e-6), k
     pa = json.loads((a / "best_params.json").read_text())
     pb = json.loads((b / "best_params.json").read_text())
     flat = lambda p: np.array([v for x in p.values() for v in (x.values() if isinstance(x, dict) else [x])])  # noqa: E731

@@ -5,7 +5,8 @@
 # tones stage tunes the gains for the start's phase pattern, and each pattern with its gains is
 # then a basin of its own (benchmarks/phase_shifts.py), so eight chains from one start explore one
 # gait. It ran before the base config's scales were measured on 5 s episodes and keeps the
-# earlier ones (measured on 2 s), as committed in results/random_phases.
+# earlier ones (measured on 2 s), as committed in results/earlier/random_phases (commit 078a8b4, before
+# the search of issue 28: its results came from the reheated chains).
 # Run:    mjx-infant sweep configs/study/random_phases.yaml --sweep-dir runs/study-phases
 # Report: mjx-infant study runs/study-phases --compare configs/params/diagonal.json --export results/random_phases
 base: base.yaml
