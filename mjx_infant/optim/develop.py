@@ -168,8 +168,9 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
     f = jnp.float32
     scale = np.ones(sp.size if sp else 1, np.float32)
     if sp:
-        scale[sp.group_mask(("gamma",)) > 0] = cfg.phase_step
-        scale[sp.group_mask(("twist",)) > 0] = cfg.twist_step
+        groups = _groups(sp)
+        scale[groups["phases"]] = cfg.phase_step
+        scale[groups["twist"]] = cfg.twist_step
     return anneal.SAParams(t0=f(cfg.t0), cooling=f(1.0), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
@@ -186,7 +187,7 @@ def circle(sp: Space) -> tuple[tuple[int, ...], tuple[tuple[int, ...], ...]]:
     lo, hi = sp.config.gamma_bounds
     if abs((hi - lo) - 2 * math.pi) > 1e-6:
         return (), ()
-    phases = tuple(int(i) for i in np.flatnonzero(sp.group_mask(("gamma",))))
+    phases = tuple(int(i) for i in np.flatnonzero(_groups(sp)["phases"]))
     limbs = phases[:4]  # gamma in LIMBS order, then gamma_b
     return phases, tuple((limbs[0], other) for other in limbs[1:])
 
