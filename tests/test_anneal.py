@@ -318,9 +318,9 @@ def test_circular_coordinates_wrap_and_gait_moves_shift_half_a_cycle():
 
 
 def test_step_size_shrinks_while_steps_from_standing_points_fall():
-    """s = acceptance - target, or min(that, max_fall - f) where the share f of the standing
-    points' steps that fell exceeds max_fall: a population whose steps are all accepted but
-    mostly fall shrinks its step; falls from points that had fallen already do not count."""
+    """s = acceptance - target, or -1 where the share f of the standing points' steps that fell
+    exceeds max_fall: a population whose steps are all accepted but mostly fall shrinks its step
+    at the full rate; falls from points that had fallen already do not count."""
     P, rate = 10, 0.5
     annealer = Annealer(pop_size=P, num_dims=2, mode="walkers")
     params = params_for(annealer, sigma0=0.1, adapt_rate=rate, target_accept=0.3, max_fall=0.3, sigma_max=1.0)
@@ -334,7 +334,7 @@ def test_step_size_shrinks_while_steps_from_standing_points_fall():
         return float(out.sigma[0])
 
     six_fell = np.arange(P) >= 4
-    assert sigma(~six_fell, np.ones(P, bool)) == pytest.approx(0.1 * np.exp(rate * (0.3 - 0.6)), rel=1e-5)
+    assert sigma(~six_fell, np.ones(P, bool)) == pytest.approx(0.1 * np.exp(-rate), rel=1e-5)
     # the six came from fallen points: no fall counts, the acceptance rules (1 - 0.3)
     assert sigma(~six_fell, ~six_fell) == pytest.approx(0.1 * np.exp(rate * 0.7), rel=1e-5)
     # two of the ten standing points' steps fell: 0.2 <= max_fall, the acceptance rules

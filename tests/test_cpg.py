@@ -199,3 +199,25 @@ def test_jit_vmap_matches_single():
                 np.testing.assert_array_equal(got[i], want)
             else:
                 np.testing.assert_allclose(circ(got[i], want), 0.0, atol=1e-5)
+
+
+def test_load_feedback_holds_a_loaded_limb_at_its_fixed_point(x64):
+    """Without the pacemaker pull (K = 0) a limb under load N with sigma N > omega settles where
+    omega = sigma N sin(phi - pi duty): phi* = pi duty + arcsin(omega / (sigma N)); an unloaded
+    limb runs on at omega; sigma = 0 is the paper's network, bit for bit."""
+    sigma, dt = 40.0, 0.002
+    load = jnp.array([0.5, 0.0, 0.25, 0.0])
+    start = state_of(0.0, [0.5, 0.5, 0.5, 0.5], 0.0)
+
+    def body(s, _):
+        return cpg.step(s, dt, OMEGA, GAMMA, GAMMA_B, 0.0, jnp.zeros(4, bool), DUTY, load, sigma), None
+
+    out = jax.lax.scan(body, start, None, length=1000)[0]  # 2 s
+    held = np.pi * DUTY + np.arcsin(OMEGA / (sigma * np.array([0.5, 0.25])))
+    np.testing.assert_allclose(np.asarray(out.limb)[[0, 2]], held, atol=1e-3)
+    assert bool(out.stance[0]) and bool(out.stance[2])
+    free = run(start, 1000, dt, coupling=0.0)  # the unloaded limbs as with no feedback at all
+    np.testing.assert_array_equal(np.asarray(out.limb)[[1, 3]], np.asarray(free.limb)[[1, 3]])
+    off = cpg.step(start, dt, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY, load, 0.0)
+    ref = cpg.step(start, dt, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY)
+    np.testing.assert_array_equal(off.limb, ref.limb)

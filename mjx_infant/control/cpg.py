@@ -6,6 +6,7 @@ Limbs are ordered left_arm, right_arm, left_leg, right_leg (subsystems 3..6, `bo
     pacemaker (eq. 7):   d phi_pace / dt = omega
     limbs (eq. 8):       d phi_i / dt    = omega + K sin(phi_pace + gamma_i - phi_i)
     torso (eq. 9):       d phi_B / dt    = omega + K sin(phi_pace + gamma_B - phi_B)
+    load (ours, below):  ... - sigma N_i sin(phi_i - pi duty) added to the limbs' eq. 8
     tips (eq. 10):       r_i = f_sp(phi_i) in the support stage, f_sw(phi_i) in the swing stage
     torso twist (eq. 11): theta^(2) = A_t sin(phi_B)
 
@@ -27,6 +28,15 @@ Beyond the paper:
   The relaxation never pulls a phase back out of its stage: a limb ahead of the rhythm (e.g.
   just reset by an early touch-down) waits at the start of its stage until the pacemaker
   catches up. So `stance` always agrees with the phase.
+- Local load feedback (`load_feedback` sigma, 0: off, the paper's network). With the pacemaker
+  pull K alone the body cannot move the relative phases: a touch-down reset decays in about 1/K.
+  Owaki et al. 2013 (J. R. Soc. Interface 10:20120669) get interlimb coordination from decoupled
+  oscillators with d phi_i/dt = omega - sigma N_i cos(phi_i), N_i the limb's load; in our phase
+  convention (support on [0, 2 pi duty)) that is -sigma N_i sin(phi_i - pi duty): a loaded limb is
+  drawn to mid-support and held there while sigma N_i > omega, at phi = pi duty +
+  arcsin(omega / (sigma N_i)), and lifts off only once the other limbs take its load. N_i is the
+  limb's vertical reaction in body weights. So the phases are set by the body and the floor, not
+  only by gamma: with K = 0, gamma is only the start.
 - f_sp, f_sw are not given in the paper; see `tip_target`. The paper's head oscillator is not
   modelled.
 """
@@ -73,17 +83,21 @@ def _relax(phase: jax.Array, target: jax.Array, coupling: ArrayLike, dt: ArrayLi
 
 
 def step(state: CPGState, dt: ArrayLike, omega: ArrayLike, gamma: ArrayLike, gamma_b: ArrayLike,
-         coupling: ArrayLike, touchdown: ArrayLike, duty: ArrayLike) -> CPGState:
+         coupling: ArrayLike, touchdown: ArrayLike, duty: ArrayLike, load: ArrayLike = 0.0,
+         feedback: ArrayLike = 0.0) -> CPGState:
     """Advance the network by dt.
 
     touchdown: (4,) bool, the moment each limb's tip lands (`touchdown`'s debounced contact), not
     the contact state: a tip still on the floor at the start of swing would otherwise be reset to
     support at once. A swing limb landing jumps to phase 0 (support); a support limb ignores it.
+    load: (4,) each limb's vertical reaction [body weights]; feedback: sigma [rad/s per body
+    weight] of the load term (explicit Euler over dt; 0 leaves eqs. 8-9 as they are).
     """
     gamma = jnp.asarray(gamma)
     limb_target, torso_target = state.pace + gamma, state.pace + gamma_b
     advance = omega * dt
-    raw = state.limb + advance + _relax(state.limb, limb_target, coupling, dt)
+    hold = -feedback * jnp.asarray(load) * jnp.sin(state.limb - jnp.pi * duty) * dt
+    raw = state.limb + advance + hold + _relax(state.limb, limb_target, coupling, dt)
     threshold = TWO_PI * duty
     stage_start = jnp.where(state.stance, 0.0, threshold)
     stage_end = jnp.where(state.stance, threshold, TWO_PI)

@@ -40,6 +40,10 @@ class GaitConfig:
                                       doc="share of the swing stage before which a touch-down is ignored, so a tip "
                                           "catching the floor just after lift-off does not cut its swing short")
     coupling: float = param(10.0, lo=0.0, hi=1000.0, doc="entrainment rate K of eqs. 8-9 [1/s]")
+    load_feedback: float = param(0.0, lo=0.0, hi=1000.0,
+                                 doc="sigma of the limbs' local load feedback [rad/s per body weight] (Owaki et al. "
+                                     "2013; control/cpg.py): a loaded limb holds its support until the others take "
+                                     "its load. 0: the paper's network, whose phases only gamma sets")
 
     def check(self):
         if self.swing_duration >= self.period:
@@ -52,6 +56,9 @@ class ReflexConfig:
     extensor: float = param(1.5, lo=0.0, hi=20.0, doc="g_ext, loaded elbow's extensor torque [N m]")
     flexor: float = param(1.0, lo=0.0, hi=20.0, doc="g_flex, other elbow's flexor torque [N m]")
     time_constant: float = param(0.15, lo=0.01, hi=2.0, doc="tau [s]")
+    crossed: bool = param(False, doc="crossed inhibition: a hand's reflex does not fire while the other's is "
+                                     "active, and of two hands landing together only the more loaded fires "
+                                     "(control/tones.py), so in-phase hands do not cancel")
 
 
 @dataclass(frozen=True)
@@ -71,9 +78,11 @@ class ControlKnobs(NamedTuple):
     debounce: jax.Array  # touch-down debounce [s]
     min_swing: jax.Array  # share of the swing before a touch-down counts
     coupling: jax.Array
+    load_feedback: jax.Array
     reflex_extensor: jax.Array
     reflex_flexor: jax.Array
     reflex_tau: jax.Array
+    reflex_crossed: jax.Array  # 1: crossed inhibition
     stiffness: jax.Array  # scale of the tuned gains: the joints' stiffness relative to the tuned one
 
 
@@ -84,5 +93,7 @@ def make(g: GaitConfig, r: ReflexConfig, t: ToneConfig) -> ControlKnobs:
                         stride=jnp.asarray([g.arm_stride] * 2 + [g.leg_stride] * 2, f),
                         height=jnp.asarray([g.arm_height] * 2 + [g.leg_height] * 2, f),
                         knee_flex=f(g.leg_knee_flex), debounce=f(g.touchdown_debounce),
-                        min_swing=f(g.min_swing_fraction), coupling=f(g.coupling), reflex_extensor=f(on * r.extensor), reflex_flexor=f(on * r.flexor),
-                        reflex_tau=f(r.time_constant), stiffness=f(t.stiffness_scale))
+                        min_swing=f(g.min_swing_fraction), coupling=f(g.coupling), load_feedback=f(g.load_feedback),
+                        reflex_extensor=f(on * r.extensor), reflex_flexor=f(on * r.flexor),
+                        reflex_tau=f(r.time_constant), reflex_crossed=f(1.0 if r.crossed else 0.0),
+                        stiffness=f(t.stiffness_scale))

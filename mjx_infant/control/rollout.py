@@ -94,6 +94,7 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
     n_ctrl = max(1, int(round(episode.seconds / dt_ctrl)))
     tmap = targets.make_targets(infant.body, infant.posture)
     qidx, didx, tips = infant.idx.qpos, infant.idx.dof, infant.idx.tips
+    weight = float(infant.model.body_mass.sum() * -infant.model.opt.gravity[2])  # [N], the loads' unit
     eng = engine.make(infant, episode.control_substeps, worlds)
 
     def rollout(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
@@ -118,9 +119,10 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
             tip = reading.contact[tips]
             rising = tip & (held == 0)  # the reflex is immediate; the CPG waits for a real touch-down
             held, landed = cpg.touchdown(held, tip, c, dt_ctrl, g.duty, g.debounce, g.min_swing)
-            c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, landed, g.duty)
+            c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, landed, g.duty,
+                         reading.limb_force / weight, g.load_feedback)
             target = targets.joint_targets(tmap, c, g, p.twist)
-            reflex = tones.reflex_update(reflex, rising[:2], dt_ctrl, g)
+            reflex = tones.reflex_update(reflex, rising[:2], reading.limb_force[:2], dt_ctrl, g)
             extra = tones.reflex_torque(tmap, reflex, g)
             d_new, track, power, dist = eng.substeps(d, target, kp, kd, extra)
             ok = eng.healthy(d_new) & jnp.isfinite(track + power)

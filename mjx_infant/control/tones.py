@@ -5,6 +5,12 @@ Reflex (the paper's "asymmetric reflex on antagonistic actuators" at hand contac
 ours): when a hand touches down, an activation r for that arm jumps to 1 and decays with time
 constant tau. The loaded arm's elbow gets an extensor torque -g_ext r (support), the other arm's
 elbow a flexor torque +g_flex r (it unloads and lifts for its swing). Elbow flexion is positive.
+
+With the hands in phase both land together, and each elbow gets the symmetric g_flex - g_ext: the
+reflex cannot alternate them. `reflex.crossed` adds crossed inhibition (ours): a hand's reflex does
+not fire while the other arm's is active (r > 1/2), and of two hands landing in one control step
+only the more loaded one fires. Then the first hand down takes the support and the other is
+unloaded, so an asymmetry of a few milliseconds becomes one of the whole reflex.
 """
 from __future__ import annotations
 
@@ -15,9 +21,14 @@ from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.targets import Targets
 
 
-def reflex_update(activation: jax.Array, hand_touchdown: jax.Array, dt, g: ControlKnobs) -> jax.Array:
-    """(2,) arm activations: 1 at a hand's touch-down, then exponential decay."""
-    return jnp.where(hand_touchdown, 1.0, activation * jnp.exp(-dt / g.reflex_tau))
+def reflex_update(activation: jax.Array, hand_touchdown: jax.Array, hand_load: jax.Array, dt,
+                  g: ControlKnobs) -> jax.Array:
+    """(2,) arm activations: 1 at a hand's touch-down (under crossed inhibition: one the other arm
+    does not inhibit; `hand_load` (2,) breaks a tie), then exponential decay."""
+    decayed = activation * jnp.exp(-dt / g.reflex_tau)
+    first = (decayed[::-1] <= 0.5) & (~hand_touchdown[::-1] | (hand_load >= hand_load[::-1]))
+    fire = hand_touchdown & ((g.reflex_crossed == 0) | first)
+    return jnp.where(fire, 1.0, decayed)
 
 
 def reflex_torque(t: Targets, activation: jax.Array, g: ControlKnobs) -> jax.Array:

@@ -48,7 +48,7 @@ One iteration, for each of the P members of the population:
   r > 1/c^n).
 - Adapt the step size multiplicatively toward the target acceptance rate, and away from steps
   that fall: sigma <- clip(sigma * exp(adapt_rate * s), sigma_min, sigma_max) with
-  s = accepted - target_accept, or min(that, max_fall - fell) where fell > max_fall; `fell`
+  s = accepted - target_accept, or -1 (the full rate) where fell > max_fall; `fell`
   is the share (a walker's: the population's; a chain's: 0 or 1) of proposals that fell
   from current points that stand (the caller's `valid` and `standing`; a proposal from a
   fallen point says nothing about the step). In expectation log sigma settles where the
@@ -343,8 +343,7 @@ class Annealer:
         if self.mode == "walkers":  # shares over the population (the fall share over the standing members)
             acc = jnp.broadcast_to(jnp.mean(acc), acc.shape)
             fell = jnp.broadcast_to(jnp.sum(fell) / jnp.maximum(jnp.sum(stood), 1.0), fell.shape)
-        signal = jnp.where(fell > params.max_fall, jnp.minimum(acc - params.target_accept, params.max_fall - fell),
-                           acc - params.target_accept)
+        signal = jnp.where(fell > params.max_fall, -1.0, acc - params.target_accept)
         sigma = state.sigma * jnp.exp(params.adapt_rate * signal)
         sigma = jnp.clip(sigma, params.sigma_min, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)

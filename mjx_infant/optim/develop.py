@@ -76,7 +76,7 @@ class AnnealConfig:
     sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
     t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
     sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
-    sigma_min: float = param(0.005, lo=0, lo_open=True, hi=1.0)
+    sigma_min: float = param(0.002, lo=0, lo_open=True, hi=1.0)
     sigma_max: float = param(0.15, lo=0, lo_open=True, hi=1.0)
     target_accept: float = param(0.3, lo=0.01, hi=0.99)
     max_fall: float = param(0.3, lo=0.0, hi=1.0, doc="the step size shrinks while more than this share of the "

@@ -1,0 +1,93 @@
+"""Does the oscillator network entrain? At fixed gains (a params file's), the limbs start from an
+in-phase pattern, the params' own phases and random phases, and run for `--seconds`; the gait
+analysis then names the pattern the contacts settle into after the transient. Each row is one
+network: the pacemaker pull K (`gait.coupling`) and the load feedback sigma (`gait.load_feedback`).
+Converged means the starts end on one contact pattern: the across-start circular spread of each
+limb's contact phase relative to the left arm (0: identical, 1: uniform).
+
+    python benchmarks/entrainment.py PARAMS_JSON [--config FILE] [--starts 6] [--seconds 10]
+        [--network K:SIGMA ...] [--out FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from collections import Counter
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_infant import config, experiment
+from mjx_infant.analysis import gait
+from mjx_infant.control import rollout
+
+from _table import Table, machine_line
+
+
+def starts(params, n_random: int, seed: int):
+    """(names, params stacked over starts): in phase, the params' own phases, and random ones."""
+    rng = np.random.default_rng(seed)
+    gammas = [np.zeros(4), np.asarray(params.gamma)] + [rng.uniform(0, 2 * math.pi, 4) for _ in range(n_random)]
+    names = ["in phase", "params"] + [f"random {i}" for i in range(n_random)]
+    stack = [params._replace(gamma=jnp.asarray(g, params.gamma.dtype)) for g in gammas]
+    return names, jax.tree.map(lambda *a: jnp.stack(a), *stack)
+
+
+def spread(phases: np.ndarray) -> float:
+    """The mean over limbs of 1 - |mean resultant| of the relative phases (cycles) across starts."""
+    ok = np.all(np.isfinite(phases), axis=1)
+    if ok.sum() < 2:
+        return float("nan")
+    z = np.exp(2j * np.pi * phases[ok])
+    return float(np.mean(1 - np.abs(z.mean(axis=0))))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("params")
+    ap.add_argument("--config", default=None)
+    ap.add_argument("--starts", type=int, default=6, help="random starts (beside in phase and the params' own)")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--network", action="append", default=None, metavar="K:SIGMA",
+                    help="gait.coupling:gait.load_feedback (default: 10:0 0:0 0:20 0:40 0:80 10:40)")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    networks = [tuple(float(v) for v in s.split(":")) for s in (args.network or
+                ["10:0", "0:0", "0:20", "0:40", "0:80", "10:40"])]
+    cfg = experiment.load(args.config)
+    cfg = config.replace(cfg, episode=config.replace(cfg.episode, seconds=args.seconds))
+    space = experiment.space(cfg)
+    names, stacked = starts(space.load(args.params), args.starts, args.seed)
+    body = experiment.build(cfg)
+    fn = jax.jit(jax.vmap(rollout.make_rollout(body, space, cfg.episode, traces=True), in_axes=(0, 0, None)))
+    keys = jax.random.split(jax.random.key(args.seed), len(names))
+    table = Table(machine_line(args.config or "default", []), "",
+                  f"contact patterns after {cfg.analysis.transient} s of {args.seconds} s from {len(names)} starts "
+                  f"(in phase, {args.params}'s own, {args.starts} random), gains of {args.params}", "",
+                  "| K [1/s] | sigma [rad/s/BW] | fell | gaits (count) | diagonal in phase | D [%] median | "
+                  "RA, LL, RL - LA [cycles] median | spread across starts |",
+                  "|---:|---:|---:|---|---:|---:|---|---:|")
+    for k, sigma in networks:
+        g = experiment.controller(cfg)._replace(coupling=jnp.float32(k), load_feedback=jnp.float32(sigma))
+        res = fn(stacked, keys, g)
+        tr = {f: np.asarray(v) for f, v in res.traces._asdict().items()}
+        fell = np.asarray(res.terms.fell)
+        gaits, diag, ds, rel = Counter(), 0, [], []
+        for i in range(len(names)):
+            s = gait.summarize({f: v[i] for f, v in tr.items()}, fell=bool(fell[i]))
+            gaits[s["gait"]] += 1
+            diag += bool(s["diagonal_in_phase"])
+            ds.append(s["diagonality"])
+            rel.append(np.asarray(s["phase"])[0, 1:])  # each limb's touch-down after the left arm's
+        rel = np.asarray(rel)
+        med = [f"{np.nanmedian(rel[:, j]):.2f}" for j in range(3)]
+        table.row(f"| {k:g} | {sigma:g} | {int(fell.sum())}/{len(names)} | "
+                  + ", ".join(f"{n} {c}" for n, c in gaits.most_common()) + f" | {diag}/{len(names)} | "
+                  f"{np.nanmedian(ds):.0f} | {', '.join(med)} | {spread(rel):.2f} |")
+    table.append_to(args.out)
+
+
+if __name__ == "__main__":
+    main()
