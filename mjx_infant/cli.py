@@ -189,6 +189,22 @@ def cmd_study(args) -> int:
     return 0
 
 
+def cmd_landscape(args) -> int:
+    from mjx_infant.analysis import landscape as report, sweep_summary
+    from mjx_infant.jobs import landscape
+
+    if not args.report_only:
+        code = landscape.run(args.config, args.out, args.grid, args.ratios, args.iterations, args.start,
+                             after_group=sweep_summary.write)
+        if code:
+            return code
+    print(f"scoring every cell ({args.keys} rollouts each) and watching its contacts for {args.seconds:g} s ...",
+          flush=True)
+    path = report.report(args.out, keys=args.keys, seconds=args.seconds)
+    print(f"wrote {path}, landscape_scores.json and landscape.png in {path.parent}")
+    return 0
+
+
 def cmd_render(args) -> int:
     from mjx_infant.analysis import render, results
 
@@ -285,6 +301,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--export", default=None, metavar="DIR",
                    help="then copy the study's small files (no checkpoints) to DIR, e.g. results/stage_order")
     p.set_defaults(func=cmd_study)
+
+    p = sub.add_parser("landscape", help="the phase landscape: a gains-only search per phase pattern, scored, "
+                                         "with what its contacts do")
+    p.add_argument("config", help="the base config, e.g. configs/study/base.yaml")
+    p.add_argument("--out", required=True, help="the landscape folder (an existing one resumes)")
+    p.add_argument("--grid", type=int, default=8, help="steps per cycle of each relative phase (default 8)")
+    p.add_argument("--ratios", type=float, nargs="+", default=[0.5, 1.0, 2.0],
+                   help="progress:power ratios relative to the config's calibrated scales (default 0.5 1 2)")
+    p.add_argument("--iterations", type=int, default=30, help="search iterations per cell (default 30)")
+    p.add_argument("--start", default="", help="params JSON whose gains every cell starts from (default: the middle)")
+    p.add_argument("--keys", type=int, default=8, help="fresh rollouts per score (default 8)")
+    p.add_argument("--seconds", type=float, default=10.0, help="length of the rollout whose contacts are read")
+    p.add_argument("--report-only", action="store_true", help="only (re)write the report of a finished landscape")
+    p.set_defaults(func=cmd_landscape)
 
     p = sub.add_parser("render", help="a video of the crawl (headless: MUJOCO_GL=egl)")
     p.add_argument("run_dir")

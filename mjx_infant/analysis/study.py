@@ -125,7 +125,7 @@ def points(folder: SweepFolder) -> list[Point]:
     return out
 
 
-def _simulator(cfg: experiment.Config, seconds: float, cache: dict, traces: bool):
+def simulator(cfg: experiment.Config, seconds: float, cache: dict, traces: bool):
     """(infant, space, jitted rollout of stacked params over keys, body mass) for `cfg` made
     `seconds` long; one compile per static signature."""
     import jax
@@ -185,7 +185,7 @@ def evaluate(sweep_dir: str | Path, seconds: float = 10.0, chains: bool = True, 
 
     rows, cache = [], {}
     for labels, cfg, source in _jobs(SweepFolder(sweep_dir), compare, reference):
-        cfg, (inf, space, fn, mass) = _simulator(cfg, seconds, cache, traces=True)
+        cfg, (inf, space, fn, mass) = simulator(cfg, seconds, cache, traces=True)
         if isinstance(source, Path):
             params, which = [space.load(source)], [("given", None)]
         else:
@@ -212,7 +212,7 @@ def score(cfg: experiment.Config, params, final: objective.Weights, scales: obje
     mean, SD and the fraction of rollouts that fell. `cache` keeps compiled rollouts between calls."""
     import jax
 
-    cfg, (_, _, fn, _) = _simulator(cfg, cfg.episode.seconds, {} if cache is None else cache, traces=False)
+    cfg, (_, _, fn, _) = simulator(cfg, cfg.episode.seconds, {} if cache is None else cache, traces=False)
     ks = jax.random.split(jax.random.key(seed), keys)
     res = fn(jax.tree.map(lambda a: jax.numpy.stack([a] * keys), params), ks, experiment.controller(cfg))
     u = np.asarray(jax.vmap(lambda t: objective.cost(t, final, scales))(res.terms), np.float64)
