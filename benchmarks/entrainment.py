@@ -1,12 +1,13 @@
 """Does the oscillator network entrain? At fixed gains (a params file's), the limbs start from an
 in-phase pattern, the params' own phases and random phases, and run for `--seconds`; the gait
 analysis then names the pattern the contacts settle into after the transient. Each row is one
-network: the pacemaker pull K (`gait.coupling`) and the load feedback sigma (`gait.load_feedback`).
+network: the pacemaker pull K (`gait.coupling`), the load feedback sigma (`gait.load_feedback`)
+and whether the hand reflex has crossed inhibition (`reflex.crossed`).
 Converged means the starts end on one contact pattern: the across-start circular spread of each
 limb's contact phase relative to the left arm (0: identical, 1: uniform).
 
     python benchmarks/entrainment.py PARAMS_JSON [--config FILE] [--starts 6] [--seconds 10]
-        [--network K:SIGMA ...] [--out FILE]
+        [--network K:SIGMA[:x] ...] [--out FILE]
 """
 from __future__ import annotations
 
@@ -43,6 +44,14 @@ def spread(phases: np.ndarray) -> float:
     return float(np.mean(1 - np.abs(z.mean(axis=0))))
 
 
+def parse_network(text: str) -> tuple[float, float, bool]:
+    """K:SIGMA, or K:SIGMA:x with the reflex's crossed inhibition."""
+    parts = text.split(":")
+    if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] != "x"):
+        raise SystemExit(f"--network {text!r}: expected K:SIGMA or K:SIGMA:x")
+    return float(parts[0]), float(parts[1]), len(parts) == 3
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("params")
@@ -51,11 +60,10 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--network", action="append", default=None, metavar="K:SIGMA",
-                    help="gait.coupling:gait.load_feedback (default: 10:0 0:0 0:20 0:40 0:80 10:40)")
+                    help="gait.coupling:gait.load_feedback, :x for reflex.crossed (default: 10:0 0:0 0:5 3:10 10:0:x 3:10:x)")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
-    networks = [tuple(float(v) for v in s.split(":")) for s in (args.network or
-                ["10:0", "0:0", "0:20", "0:40", "0:80", "10:40"])]
+    networks = [parse_network(s) for s in (args.network or ["10:0", "0:0", "0:5", "3:10", "10:0:x", "3:10:x"])]
     cfg = experiment.load(args.config)
     cfg = config.replace(cfg, episode=config.replace(cfg.episode, seconds=args.seconds))
     space = experiment.space(cfg)
@@ -66,11 +74,12 @@ def main() -> None:
     table = Table(machine_line(args.config or "default", []), "",
                   f"contact patterns after {cfg.analysis.transient} s of {args.seconds} s from {len(names)} starts "
                   f"(in phase, {args.params}'s own, {args.starts} random), gains of {args.params}", "",
-                  "| K [1/s] | sigma [rad/s/BW] | fell | gaits (count) | diagonal in phase | D [%] median | "
+                  "| K [1/s] | sigma [rad/s/BW] | crossed reflex | fell | gaits (count) | diagonal in phase | D [%] median | "
                   "RA, LL, RL - LA [cycles] median | spread across starts |",
-                  "|---:|---:|---:|---|---:|---:|---|---:|")
-    for k, sigma in networks:
-        g = experiment.controller(cfg)._replace(coupling=jnp.float32(k), load_feedback=jnp.float32(sigma))
+                  "|---:|---:|---|---:|---|---:|---:|---|---:|")
+    for k, sigma, crossed in networks:
+        g = experiment.controller(cfg)._replace(coupling=jnp.float32(k), load_feedback=jnp.float32(sigma),
+                                                reflex_crossed=jnp.float32(crossed))
         res = fn(stacked, keys, g)
         tr = {f: np.asarray(v) for f, v in res.traces._asdict().items()}
         fell = np.asarray(res.terms.fell)
@@ -83,7 +92,7 @@ def main() -> None:
             rel.append(np.asarray(s["phase"])[0, 1:])  # each limb's touch-down after the left arm's
         rel = np.asarray(rel)
         med = [f"{np.nanmedian(rel[:, j]):.2f}" for j in range(3)]
-        table.row(f"| {k:g} | {sigma:g} | {int(fell.sum())}/{len(names)} | "
+        table.row(f"| {k:g} | {sigma:g} | {'yes' if crossed else 'no'} | {int(fell.sum())}/{len(names)} | "
                   + ", ".join(f"{n} {c}" for n, c in gaits.most_common()) + f" | {diag}/{len(names)} | "
                   f"{np.nanmedian(ds):.0f} | {', '.join(med)} | {spread(rel):.2f} |")
     table.append_to(args.out)

@@ -221,3 +221,12 @@ def test_load_feedback_holds_a_loaded_limb_at_its_fixed_point(x64):
     off = cpg.step(start, dt, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY, load, 0.0)
     ref = cpg.step(start, dt, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY)
     np.testing.assert_array_equal(off.limb, ref.limb)
+
+
+def test_liftoff_sends_a_support_limb_into_swing_only():
+    state = state_of(0.0, [1.0, 0.95 * TWO_PI, 2.0, 2.5], 0.0)  # limb 1 in swing
+    lift = jnp.array([True, True, False, False])
+    out = cpg.step(state, 0.005, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY, liftoff=lift)
+    ref = cpg.step(state, 0.005, OMEGA, GAMMA, GAMMA_B, 4.0, jnp.zeros(4, bool), DUTY)
+    assert float(out.limb[0]) == pytest.approx(TWO_PI * DUTY) and not bool(out.stance[0])
+    np.testing.assert_array_equal(out.limb[1:], ref.limb[1:])

@@ -17,8 +17,10 @@ def crawl():
     inf, space = experiment.build(cfg), experiment.space(cfg)
     run = jax.jit(rollout.make_rollout(inf, space, cfg.episode, traces=True))
     out = {}
+    stiff = space.load("configs/params/untrained_stiff.json")
     for name, p in (("hand-set", space.load("configs/params/diagonal.json")),
-                    ("untrained", space.from_unit(jax.numpy.full(space.size, 0.5)))):
+                    ("untrained", space.from_unit(jax.numpy.full(space.size, 0.5))),
+                    ("stiff", stiff), ("stiff in phase", stiff._replace(gamma=jax.numpy.zeros(4)))):
         res = run(p, jax.random.key(0), experiment.controller(cfg))
         out[name] = ({k: np.asarray(v) for k, v in res.terms._asdict().items()},
                      {k: np.asarray(v) for k, v in res.traces._asdict().items()})
@@ -73,3 +75,13 @@ def test_study_criteria_tell_the_crawl_from_the_fall(crawl):
     assert 0 < crawls["cost_of_transport"] < 100 and crawls["speed"] > 0.1
     falls = study.measure(*out["untrained"], cfg, mass)
     assert not falls["crawls"] and falls["fell"] and falls["limit_cycle"] == "no cycle"
+
+
+def test_stiff_untrained_start_falls_by_its_phases(crawl):
+    """The paper's untrained robot falls from "inappropriate phase differences of the oscillators,
+    and too much actuator stiffness": configs/params/untrained_stiff.json (K_P 40, K_PB 60, paced
+    limbs) falls within 2 s, while the same stiff gains with the limbs in phase still stand at 5 s."""
+    out = crawl[2]
+    terms = out["stiff"][0]
+    assert terms["fell"] and terms["fall_time"] < 2.0
+    assert out["stiff in phase"][0]["fall_time"] >= 5.0

@@ -84,7 +84,7 @@ def _relax(phase: jax.Array, target: jax.Array, coupling: ArrayLike, dt: ArrayLi
 
 def step(state: CPGState, dt: ArrayLike, omega: ArrayLike, gamma: ArrayLike, gamma_b: ArrayLike,
          coupling: ArrayLike, touchdown: ArrayLike, duty: ArrayLike, load: ArrayLike = 0.0,
-         feedback: ArrayLike = 0.0) -> CPGState:
+         feedback: ArrayLike = 0.0, liftoff: ArrayLike = False) -> CPGState:
     """Advance the network by dt.
 
     touchdown: (4,) bool, the moment each limb's tip lands (`touchdown`'s debounced contact), not
@@ -92,6 +92,8 @@ def step(state: CPGState, dt: ArrayLike, omega: ArrayLike, gamma: ArrayLike, gam
     support at once. A swing limb landing jumps to phase 0 (support); a support limb ignores it.
     load: (4,) each limb's vertical reaction [body weights]; feedback: sigma [rad/s per body
     weight] of the load term (explicit Euler over dt; 0 leaves eqs. 8-9 as they are).
+    liftoff: (4,) bool, a support limb sent into swing now (phase 2 pi duty; the reflex's crossed
+    reset); a swing limb ignores it.
     """
     gamma = jnp.asarray(gamma)
     limb_target, torso_target = state.pace + gamma, state.pace + gamma_b
@@ -103,10 +105,11 @@ def step(state: CPGState, dt: ArrayLike, omega: ArrayLike, gamma: ArrayLike, gam
     stage_end = jnp.where(state.stance, threshold, TWO_PI)
     raw = jnp.maximum(raw, stage_start)
     landed = jnp.asarray(touchdown) & ~state.stance
-    stance = jnp.where(landed, True, state.stance ^ (raw >= stage_end))
+    lifted = jnp.asarray(liftoff) & state.stance
+    stance = jnp.where(landed, True, jnp.where(lifted, False, state.stance ^ (raw >= stage_end)))
     return CPGState(
         pace=wrap(state.pace + advance),
-        limb=jnp.where(landed, 0.0, wrap(raw)),
+        limb=jnp.where(landed, 0.0, jnp.where(lifted, threshold, wrap(raw))),
         torso=wrap(state.torso + advance + _relax(state.torso, torso_target, coupling, dt)),
         stance=stance,
     )

@@ -119,10 +119,10 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
             tip = reading.contact[tips]
             rising = tip & (held == 0)  # the reflex is immediate; the CPG waits for a real touch-down
             held, landed = cpg.touchdown(held, tip, c, dt_ctrl, g.duty, g.debounce, g.min_swing)
+            reflex, lift = tones.reflex_update(reflex, rising[:2], reading.limb_force[:2], dt_ctrl, g)
             c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, landed, g.duty,
-                         reading.limb_force / weight, g.load_feedback)
+                         reading.limb_force / weight, g.load_feedback, jnp.concatenate([lift, jnp.zeros(2, bool)]))
             target = targets.joint_targets(tmap, c, g, p.twist)
-            reflex = tones.reflex_update(reflex, rising[:2], reading.limb_force[:2], dt_ctrl, g)
             extra = tones.reflex_torque(tmap, reflex, g)
             d_new, track, power, dist = eng.substeps(d, target, kp, kd, extra)
             ok = eng.healthy(d_new) & jnp.isfinite(track + power)

@@ -9,8 +9,10 @@ elbow a flexor torque +g_flex r (it unloads and lifts for its swing). Elbow flex
 With the hands in phase both land together, and each elbow gets the symmetric g_flex - g_ext: the
 reflex cannot alternate them. `reflex.crossed` adds crossed inhibition (ours): a hand's reflex does
 not fire while the other arm's is active (r > 1/2), and of two hands landing in one control step
-only the more loaded one fires. Then the first hand down takes the support and the other is
-unloaded, so an asymmetry of a few milliseconds becomes one of the whole reflex.
+only the more loaded one fires; and a firing reflex sends the other arm's oscillator from
+support into swing (a crossed phase reset, `cpg.step`'s `liftoff`). Then the first hand down
+takes the support and the other lifts, so an asymmetry of a few milliseconds becomes a
+difference of phase that the next touch-downs can keep.
 """
 from __future__ import annotations
 
@@ -22,13 +24,16 @@ from mjx_infant.control.targets import Targets
 
 
 def reflex_update(activation: jax.Array, hand_touchdown: jax.Array, hand_load: jax.Array, dt,
-                  g: ControlKnobs) -> jax.Array:
-    """(2,) arm activations: 1 at a hand's touch-down (under crossed inhibition: one the other arm
-    does not inhibit; `hand_load` (2,) breaks a tie), then exponential decay."""
+                  g: ControlKnobs) -> tuple[jax.Array, jax.Array]:
+    """(activation, lift): the (2,) arm activations, 1 at a hand's touch-down (under crossed
+    inhibition: one the other arm does not inhibit; `hand_load` (2,) breaks a tie), then
+    exponential decay; and (2,) bool, the arms whose oscillator the other's reflex sends into
+    swing (crossed inhibition only)."""
     decayed = activation * jnp.exp(-dt / g.reflex_tau)
     first = (decayed[::-1] <= 0.5) & (~hand_touchdown[::-1] | (hand_load >= hand_load[::-1]))
-    fire = hand_touchdown & ((g.reflex_crossed == 0) | first)
-    return jnp.where(fire, 1.0, decayed)
+    crossed = g.reflex_crossed != 0
+    fire = hand_touchdown & (~crossed | first)
+    return jnp.where(fire, 1.0, decayed), fire[::-1] & crossed
 
 
 def reflex_torque(t: Targets, activation: jax.Array, g: ControlKnobs) -> jax.Array:
