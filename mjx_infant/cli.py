@@ -195,7 +195,7 @@ def cmd_landscape(args) -> int:
 
     if not args.report_only:
         code = landscape.run(args.config, args.out, args.grid, args.ratios, args.iterations, args.start,
-                             after_group=sweep_summary.write)
+                             args.overrides, after_group=sweep_summary.write)
         if code:
             return code
     print(f"scoring every cell ({args.keys} rollouts each) and watching its contacts for {args.seconds:g} s ...",
@@ -311,6 +311,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="progress:power ratios relative to the config's calibrated scales (default 0.5 1 2)")
     p.add_argument("--iterations", type=int, default=30, help="search iterations per cell (default 30)")
     p.add_argument("--start", default="", help="params JSON whose gains every cell starts from (default: the middle)")
+    _set_arg(p, "override a config value in every cell, e.g. --set anneal.population=4 (repeatable)")
     p.add_argument("--keys", type=int, default=8, help="fresh rollouts per score (default 8)")
     p.add_argument("--seconds", type=float, default=10.0, help="length of the rollout whose contacts are read")
     p.add_argument("--report-only", action="store_true", help="only (re)write the report of a finished landscape")

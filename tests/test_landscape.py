@@ -74,7 +74,7 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
                                         "analysis: {seconds: 2.0, transient: 0.5}\n")
     out = tmp_path / "ls"
     args = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--grid", "2", "--ratios", "1", "3",
-            "--iterations", "2", "--keys", "2", "--seconds", "1"]
+            "--iterations", "2", "--keys", "2", "--seconds", "1", "--set", "anneal.best_evals=3"]
     assert cli.main(args) == 0
     rows = json.loads((out / "landscape_scores.json").read_text())
     assert sorted((r["cell"], r["ratio"]) for r in rows) == sorted(
@@ -88,7 +88,7 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
             for e in sweep.index()["points"]}
     a, b = cfgs[("ra1-rl0", "r1")], cfgs[("ra1-rl0", "r3")]
     assert b["objective"].pop("progress_ref") == pytest.approx(a["objective"].pop("progress_ref") / 3)
-    assert a == b
+    assert a == b and a["anneal"]["best_evals"] == 3
     assert a["schedule"]["order"] == ["efficient"] and "gamma" not in a["schedule"]["stages"]["efficient"]["groups"]
     plan = json.loads((out / "landscape.json").read_text())
     cells = {c["name"]: c for c in plan["cells"]}
@@ -98,6 +98,6 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
     md = (out / "landscape.md").read_text()
     assert "### progress:power ratio 3 × calibrated" in md and (out / "landscape.png").is_file()
     other = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--grid", "4", "--ratios", "1", "3",
-             "--iterations", "2"]
+             "--iterations", "2", "--set", "anneal.best_evals=3"]
     assert cli.main(other) == 2
     assert "grid 2 (asked 4)" in capsys.readouterr().err

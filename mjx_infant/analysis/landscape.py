@@ -150,7 +150,7 @@ def _figure(path: Path, rows: list[dict], ratios: list[str], grid: int) -> None:
         ax.set_ylabel("RL − LA footfall [cycles]")
         fig.colorbar(im, ax=ax, shrink=0.8, label="score U (lower is better)")
     fig.suptitle("Phase landscape: re-tuned gains per pattern; text: what the contacts do "
-                 "(* not as commanded, red: falls in ≥ half the rollouts; boxes: primary gaits)", fontsize=9)
+                 "(x: the 10 s rollout fell, * not as commanded, red: ≥ half the scored rollouts fell; boxes: primary gaits)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -168,7 +168,8 @@ def report(folder: str | Path, keys: int = study.SCORE_KEYS, seconds: float = 10
     lines = ["# Phase landscape", "",
              f"`mjx-infant landscape {plan['config']} --out {folder} --grid {plan['grid']} --ratios "
              f"{' '.join(f'{r:g}' for r in plan['ratios'])} --iterations {plan['iterations']}"
-             + (f" --start {plan['start']}" if plan["start"] else "") + "`", "",
+             + (f" --start {plan['start']}" if plan["start"] else "")
+             + "".join(f" --set {o}" for o in plan.get("overrides", [])) + "`", "",
              f"Each cell: a gains-only search ({cfg.anneal.mode}, {n} members, {plan['iterations']} iterations, "
              f"{per_it} rollouts of {cfg.episode.seconds:g} s per iteration: {per_it * plan['iterations']} per cell) "
              f"from {plan['start'] or 'the middle of every bound'} with the cell's phases, under the "

@@ -73,13 +73,15 @@ def _ratio_label(r: float) -> str:
     return f"r{r:g}"
 
 
-def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations: int, start: str) -> Path:
-    """Writes the plan, the starts and the sweep file; returns the sweep file."""
+def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations: int, start: str,
+         overrides: list[str] = ()) -> Path:
+    """Writes the plan, the starts and the sweep file; returns the sweep file. `overrides`
+    (key=value) apply to every point after the landscape's own settings."""
     if not ratios or any(not r > 0 for r in ratios):
         raise UsageError(f"--ratios {ratios}: progress:power ratios must be positive numbers")
     if iterations < 1:
         raise UsageError(f"--iterations {iterations}: at least 1")
-    cfg = experiment.load(config_path)
+    cfg = experiment.load(config_path, list(overrides))
     space = experiment.space(cfg)
     base = space.initial(start)
     out.mkdir(parents=True, exist_ok=True)
@@ -101,10 +103,14 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
             "ratio": {_ratio_label(r): {"objective.progress_ref": cfg.objective.progress_ref / r} for r in ratios},
         },
     }
+    for item in overrides:
+        key, value = item.split("=", 1)  # experiment.load above has checked the form
+        spec["set"][key.strip()] = yaml.safe_load(value)
     path = out / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     (out / "landscape.json").write_text(json.dumps(
         {"config": str(config_path), "grid": grid, "ratios": ratios, "iterations": iterations, "start": start or "",
+         "overrides": list(overrides),
          "calibrated": {"progress_ref": cfg.objective.progress_ref, "power_ref": cfg.objective.power_ref},
          "cells": cs}, indent=2) + "\n")
     return path
@@ -118,13 +124,14 @@ def read_plan(out: Path) -> dict:
 
 
 def run(config_path: str, out: str | Path, grid: int, ratios: list[float], iterations: int, start: str,
-        after_group=None) -> int:
+        overrides: list[str] = (), after_group=None) -> int:
     """Plans and runs the landscape's sweep, or resumes it where `out` holds one."""
     out = Path(out)
     sweep_dir = out / "sweep"
     if (sweep_dir / "sweep.json").is_file():
         had = read_plan(out)
-        asked = {"grid": grid, "ratios": ratios, "iterations": iterations, "start": start or ""}
+        asked = {"grid": grid, "ratios": ratios, "iterations": iterations, "start": start or "",
+                 "overrides": list(overrides)}
         differ = {k: (had[k], v) for k, v in asked.items() if had[k] != v}
         if differ:
             raise UsageError(f"{out} holds a landscape planned with other settings "
@@ -132,5 +139,5 @@ def run(config_path: str, out: str | Path, grid: int, ratios: list[float], itera
                              + "; give the same settings to resume it, or another folder")
         print(f"resuming the landscape in {out}")
         return sweep.resume(sweep_dir, after_group=after_group)
-    path = plan(config_path, out, grid, ratios, iterations, start)
+    path = plan(config_path, out, grid, ratios, iterations, start, overrides)
     return sweep.start(path, str(sweep_dir), overwrite=False, after_group=after_group)
