@@ -1,4 +1,4 @@
-"""Vertical peak force per limb, in body weights, as Yozu et al. 2013 (Gait & Posture 37:293-295)
+"""Vertical peak force per limb, in body weights, as Yozu et al. 2013 (Gait & Posture, pp. 293-295)
 measured it in 8 infants crawling on hands and knees (forelimbs 0.631 +- 0.087, hindlimbs 0.638 +-
 0.089 BW): for each support period after the transient, the peak of the limb's vertical reaction;
 mean +- SD over the periods of the arms and of the legs.
