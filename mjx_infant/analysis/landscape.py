@@ -33,10 +33,6 @@ SHORT = {"trot": "T", "pace": "P", "lateral-sequence walk": "LS", "diagonal-sequ
 PER_CYCLE = (0.8, 1.25)  # touch-downs per limb per pacemaker cycle that count as one
 
 
-def _finite(v):
-    return float(v) if np.isfinite(v) else None
-
-
 def _circ(a, b) -> float:
     return abs((a - b + 0.5) % 1.0 - 0.5)
 
@@ -50,9 +46,9 @@ def contacts(traces: dict, fell: bool, cfg, commanded) -> dict:
     per_cycle = [cfg.gait.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period"].values()]
     agrees = (not fell and all(np.isfinite(lags)) and all(_circ(m, c) <= a.phase_tol for m, c in zip(lags, commanded))
               and all(PER_CYCLE[0] <= v <= PER_CYCLE[1] for v in per_cycle))
-    return {"gait": "fell" if fell else s["gait"], "diagonality": _finite(s["diagonality"]),
-            "lags": [_finite(v) for v in lags], "touchdowns_per_cycle": [_finite(v) for v in per_cycle],
-            "duty_factor": [_finite(v) for v in s["duty_factor"].values()], "as_commanded": bool(agrees)}
+    return {"gait": "fell" if fell else s["gait"], "diagonality": study.finite_or_none(s["diagonality"]),
+            "lags": [study.finite_or_none(v) for v in lags], "touchdowns_per_cycle": [study.finite_or_none(v) for v in per_cycle],
+            "duty_factor": [study.finite_or_none(v) for v in s["duty_factor"].values()], "as_commanded": bool(agrees)}
 
 
 def evaluate(folder: Path, keys: int = study.SCORE_KEYS, seconds: float = 10.0, seed: int = 0) -> list[dict]:
@@ -160,7 +156,7 @@ def report(folder: str | Path, keys: int = study.SCORE_KEYS, seconds: float = 10
     folder = Path(folder)
     plan = landscape.read_plan(folder)
     rows = evaluate(folder, keys, seconds)
-    ratios = [landscape._ratio_label(r) for r in plan["ratios"]]
+    ratios = [landscape.ratio_label(r) for r in plan["ratios"]]
     sw = SweepFolder(folder / "sweep")
     cfg = sw.run_folder(sw.index()["points"][0]).load_config()
     n = cfg.anneal.population

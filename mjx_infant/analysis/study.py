@@ -92,14 +92,14 @@ def measure(terms: dict, traces: dict, cfg: experiment.Config, mass: float) -> d
         "crawls": bool(forward_5 >= CRAWL_DISTANCE and fall_time > CRAWL_SECONDS),
         "forward_5s": forward_5, "forward": forward, "fell": fell,
         "fall_time": fall_time if fell else None,
-        "gait": s["gait"], "diagonality": _finite(s["diagonality"]), "diagonal_in_phase": s["diagonal_in_phase"],
+        "gait": s["gait"], "diagonality": finite_or_none(s["diagonality"]), "diagonal_in_phase": s["diagonal_in_phase"],
         "stride_cv_max": max(cv) if len(cv) == 4 else None, "limit_cycle": s["limit_cycle"],
-        "speed": _finite(s["speed"]),
+        "speed": finite_or_none(s["speed"]),
         "cost_of_transport": float(terms["power"]) / (mass * 9.81 * forward) if forward > 0 else None,
     }
 
 
-def _finite(v):
+def finite_or_none(v):
     return float(v) if np.isfinite(v) else None
 
 

@@ -69,7 +69,7 @@ def mirror(i: int, grid: int) -> int:
     return i if i <= grid // 2 else grid - i
 
 
-def _ratio_label(r: float) -> str:
+def ratio_label(r: float) -> str:
     return f"r{r:g}"
 
 
@@ -100,7 +100,7 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
                 "run.checkpoint_every": chunk * max(1, cfg.run.checkpoint_every // chunk)},
         "axes": {
             "cell": {c["name"]: {"anneal.initial": str((out / "starts" / f"{c['name']}.json").resolve())} for c in cs},
-            "ratio": {_ratio_label(r): {"objective.progress_ref": cfg.objective.progress_ref / r} for r in ratios},
+            "ratio": {ratio_label(r): {"objective.progress_ref": cfg.objective.progress_ref / r} for r in ratios},
         },
     }
     for item in overrides:
