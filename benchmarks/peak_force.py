@@ -59,8 +59,7 @@ def main() -> None:
         res = jax.jit(rollout.make_rollout(body, space, cfg.episode, traces=True))(
             params, jax.random.key(0), experiment.controller(cfg))
         tr = {k: np.asarray(v) for k, v in res.traces._asdict().items()}
-        weight = float(body.model.body_mass.sum() * -body.model.opt.gravity[2])
-        arms, legs = peaks(tr, weight, cfg.analysis)
+        arms, legs = peaks(tr, body.weight, cfg.analysis)
         cell = lambda v: f"{np.mean(v):.3f} ± {np.std(v):.3f} ({len(v)})" if v else "–"  # noqa: E731
         table.row(f"| {src} | {'yes' if bool(res.terms.fell) else 'no'} | {cell(arms)} | {cell(legs)} |")
     table.append_to(args.out)

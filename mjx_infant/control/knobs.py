@@ -57,8 +57,9 @@ class ReflexConfig:
     flexor: float = param(1.0, lo=0.0, hi=20.0, doc="g_flex, other elbow's flexor torque [N m]")
     time_constant: float = param(0.15, lo=0.01, hi=2.0, doc="tau [s]")
     crossed: bool = param(False, doc="crossed inhibition: a hand's reflex does not fire while the other's is "
-                                     "active, and of two hands landing together only the more loaded fires "
-                                     "(control/tones.py), so in-phase hands do not cancel")
+                                     "active, of two hands landing together only the more loaded fires, and a "
+                                     "firing reflex sends the other arm into swing (control/tones.py), so "
+                                     "in-phase hands do not cancel")
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,6 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
     n_ctrl = max(1, int(round(episode.seconds / dt_ctrl)))
     tmap = targets.make_targets(infant.body, infant.posture)
     qidx, didx, tips = infant.idx.qpos, infant.idx.dof, infant.idx.tips
-    weight = float(infant.model.body_mass.sum() * -infant.model.opt.gravity[2])  # [N], the loads' unit
     eng = engine.make(infant, episode.control_substeps, worlds)
 
     def rollout(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
@@ -121,7 +120,7 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
             held, landed = cpg.touchdown(held, tip, c, dt_ctrl, g.duty, g.debounce, g.min_swing)
             reflex, lift = tones.reflex_update(reflex, rising[:2], reading.limb_force[:2], dt_ctrl, g)
             c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, landed, g.duty,
-                         reading.limb_force / weight, g.load_feedback, jnp.concatenate([lift, jnp.zeros(2, bool)]))
+                         reading.limb_force / infant.weight, g.load_feedback, jnp.concatenate([lift, jnp.zeros(2, bool)]))
             target = targets.joint_targets(tmap, c, g, p.twist)
             extra = tones.reflex_torque(tmap, reflex, g)
             d_new, track, power, dist = eng.substeps(d, target, kp, kd, extra)

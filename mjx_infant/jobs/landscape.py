@@ -31,6 +31,7 @@ import jax.numpy as jnp
 import yaml
 
 from mjx_infant import experiment
+from mjx_infant.control.params import DEV_GROUPS
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import sweep
 
@@ -90,7 +91,7 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
     for c in cs:
         p = base._replace(gamma=jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype))
         (out / "starts" / f"{c['name']}.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
-    gains = [f"gains:{g}" for g in ("neck", "trunk", "hips", "arms", "legs")]
+    gains = [f"gains:{g}" for g in DEV_GROUPS]
     chunk = max(d for d in range(1, cfg.run.chunk + 1) if iterations % d == 0)  # the schedule's total is its multiple
     spec = {
         "base": str(Path(config_path).resolve()),

@@ -35,6 +35,11 @@ class Infant:
         return self.sim.impl
 
     @property
+    def weight(self) -> float:
+        """The whole body's weight [N]: the unit of the limbs' loads (`gait.load_feedback`)."""
+        return float(self.model.body_mass.sum() * -self.model.opt.gravity[2])
+
+    @property
     def warp(self) -> bool:
         """Whether the MJX model runs on MuJoCo Warp (`sim.impl=warp`) rather than the JAX backend."""
         return self.mjx_model.impl == mjx.Impl.WARP
