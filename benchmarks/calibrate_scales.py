@@ -15,7 +15,7 @@ import jax
 import numpy as np
 
 from mjx_infant import experiment
-from mjx_infant.control import rollout
+from mjx_infant.jobs import simulate
 from mjx_infant.optim import anneal
 
 
@@ -27,14 +27,13 @@ def main() -> None:
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
     cfg = experiment.resolve(experiment.load(args.config, args.overrides))
-    inf, space = experiment.build(cfg), experiment.space(cfg)
+    sim = simulate.simulator(cfg, worlds=args.samples)
+    space = sim.space
     x0 = space.to_unit(space.initial(cfg.anneal.initial))
     k_x, k_run = jax.random.split(jax.random.key(args.seed))
     x = anneal.reflect(x0 + cfg.anneal.sigma0 * jax.random.normal(k_x, (args.samples, space.size)))
     x = x.at[0].set(x0)
-    fn = jax.jit(jax.vmap(rollout.make_rollout(inf, space, cfg.episode, worlds=args.samples), in_axes=(0, 0, None)))
-    terms = fn(jax.vmap(space.from_unit)(x), jax.random.split(k_run, args.samples), experiment.controller(cfg)).terms
-    t = {k: np.asarray(v) for k, v in terms._asdict().items()}
+    t, _ = sim.many(jax.vmap(space.from_unit)(x), jax.random.split(k_run, args.samples))
     print(f"{args.samples} samples around {cfg.anneal.initial or 'the middle of every bound'} (sigma "
           f"{cfg.anneal.sigma0:g}), {cfg.episode.seconds:g} s episodes on sim.impl={cfg.sim.impl}; "
           f"fell: {t['fell'].mean():.0%}, non-finite: {t['nonfinite'].mean():.0%}")

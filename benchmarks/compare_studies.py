@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_infant.analysis import study
+from mjx_infant.analysis import statistics
 
 
 def summary(data: dict, arm: str) -> dict:
@@ -32,7 +32,7 @@ def summary(data: dict, arm: str) -> dict:
             "fell within the evaluation": sum(r["fell"] for r in best),
             "roll limit cycles": sum(r["limit_cycle"] == "limit cycle" for r in best),
             "gaits": ", ".join(f"{g} {n}" for g, n in gaits.most_common()),
-            "score": scores, "speed": [r["speed"] for r in best]}
+            "score": scores, "speed": [r["speed_m_per_s"] for r in best]}
 
 
 def main() -> None:
@@ -55,7 +55,7 @@ def main() -> None:
     for key, unit in (("score", ""), ("speed", " m/s")):
         med = [f"{np.median(x[key]):.3g} [{np.percentile(x[key], 25):.3g}, {np.percentile(x[key], 75):.3g}]"
                for x in (a, b)]
-        print(f"| {key}{unit}, median [IQR] | {med[0]} | {med[1]} | {study.rank_test(a[key], b[key]):.3f} |")
+        print(f"| {key}{unit}, median [IQR] | {med[0]} | {med[1]} | {statistics.rank_test(a[key], b[key]):.3f} |")
 
 
 if __name__ == "__main__":

@@ -19,9 +19,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from mjx_infant import config, experiment
+from mjx_infant import experiment
 from mjx_infant.analysis import gait
-from mjx_infant.control import rollout
+from mjx_infant.jobs import simulate
 
 from _table import Table, machine_line
 
@@ -32,7 +32,7 @@ def starts(params, n_random: int, seed: int):
     gammas = [np.zeros(4), np.asarray(params.gamma)] + [rng.uniform(0, 2 * math.pi, 4) for _ in range(n_random)]
     names = ["in phase", "params"] + [f"random {i}" for i in range(n_random)]
     stack = [params._replace(gamma=jnp.asarray(g, params.gamma.dtype)) for g in gammas]
-    return names, jax.tree.map(lambda *a: jnp.stack(a), *stack)
+    return names, simulate.stack(stack)
 
 
 def spread(phases: np.ndarray) -> float:
@@ -64,12 +64,9 @@ def main() -> None:
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     networks = [parse_network(s) for s in (args.network or ["10:0", "0:0", "0:5", "3:10", "10:0:x", "3:10:x"])]
-    cfg = experiment.load(args.config)
-    cfg = config.replace(cfg, episode=config.replace(cfg.episode, seconds=args.seconds))
-    space = experiment.space(cfg)
-    names, stacked = starts(space.load(args.params), args.starts, args.seed)
-    body = experiment.build(cfg)
-    fn = jax.jit(jax.vmap(rollout.make_rollout(body, space, cfg.episode, traces=True), in_axes=(0, 0, None)))
+    sim = simulate.simulator(experiment.load(args.config), args.seconds, traces=True)
+    cfg = sim.cfg
+    names, stacked = starts(sim.space.load(args.params), args.starts, args.seed)
     keys = jax.random.split(jax.random.key(args.seed), len(names))
     table = Table(machine_line(args.config or "default", []), "",
                   f"contact patterns after {cfg.analysis.transient} s of {args.seconds} s from {len(names)} starts "
@@ -78,17 +75,16 @@ def main() -> None:
                   "RA, LL, RL - LA [cycles] median | spread across starts |",
                   "|---:|---:|---|---:|---|---:|---:|---|---:|")
     for k, sigma, crossed in networks:
-        g = experiment.controller(cfg)._replace(coupling=jnp.float32(k), load_feedback=jnp.float32(sigma),
-                                                reflex_crossed=jnp.float32(crossed))
-        res = fn(stacked, keys, g)
-        tr = {f: np.asarray(v) for f, v in res.traces._asdict().items()}
-        fell = np.asarray(res.terms.fell)
+        g = sim.knobs._replace(coupling=jnp.float32(k), load_feedback=jnp.float32(sigma),
+                               reflex_crossed=jnp.float32(crossed))
+        terms, tr = sim._replace(knobs=g).many(stacked, keys)
+        fell = terms["fell"]
         gaits, diag, ds, rel = Counter(), 0, [], []
         for i in range(len(names)):
-            s = gait.summarize({f: v[i] for f, v in tr.items()}, fell=bool(fell[i]))
+            s = gait.summarize({f: v[i] for f, v in tr.items()}, cfg.analysis, fell=bool(fell[i]))
             gaits[s["gait"]] += 1
             diag += bool(s["diagonal_in_phase"])
-            ds.append(s["diagonality"])
+            ds.append(s["diagonality_percent"])
             rel.append(np.asarray(s["phase"])[0, 1:])  # each limb's touch-down after the left arm's
         rel = np.asarray(rel)
         med = [f"{np.nanmedian(rel[:, j]):.2f}" for j in range(3)]

@@ -7,7 +7,7 @@
 Every optimiser starts from the centre of the normalised box with the same initial step
 (`configs/paper.yaml`'s sigma0, 0.08) and sees the same box (evosax's points are clipped into it
 before evaluation; the annealer reflects). The annealer runs the whole run as one stage, as
-`optim/develop.py` drives a stage: its first iteration restarts (T from the median uphill move),
+`optim/development.py` drives a stage: its first iteration restarts (T from the median uphill move),
 then T falls geometrically to `--stage-cooling` of that by the last iteration; `AnnealConfig`'s
 defaults for the rest. `chains+sel` is `chains` with `anneal.selection` 1 (resampling toward the
 winners). Each function has its optimum at an interior point c off the centre,
@@ -36,7 +36,8 @@ import optax
 
 from mjx_infant.jobs import bench
 from mjx_infant.optim import anneal
-from mjx_infant.optim.develop import AnnealConfig, sa_params
+from mjx_infant.optim.development import AnnealConfig, sa_params
+from mjx_infant.optim.modes import MODES
 
 from _table import Table
 
@@ -90,7 +91,7 @@ def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
     `optimiser`: an annealer mode, or chains+sel for `chains` with `anneal.selection` 1."""
     mode, _, sel = optimiser.partition("+")
     a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if sel else 0.0)
-    annealer = anneal.Annealer(pop_size=P, num_dims=n, mode=mode, ladder_ratio=a.ladder_ratio, rungs=a.rungs)
+    annealer = MODES[mode](pop_size=P, num_dims=n)  # tempering's ladder at its defaults, AnnealConfig's
     params = sa_params(a)._replace(cooling=jnp.float32(stage_cooling ** (1.0 / iters)))
     cost, true = objective(name, n)
     paired = FUNCTIONS[name][2]
@@ -185,7 +186,8 @@ def main() -> None:
         start = float(objective(name, n)[1](jnp.full((1, n), 0.5))[0])
         for P in args.population:
             for opt in args.optimisers:
-                make = annealer_run if opt.partition("+")[0] in anneal.MODES else evosax_run
+                mode = opt.partition("+")[0]
+                make = annealer_run if issubclass(MODES.get(mode, object), anneal.Annealer) else evosax_run
                 run, evals = make(opt, name, n, P, args.iterations, args.stage_cooling)
                 t0 = time.perf_counter()
                 curves = jax.block_until_ready(run(seeds))

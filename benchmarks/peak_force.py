@@ -12,12 +12,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import jax
 import numpy as np
 
-from mjx_infant import config, experiment
-from mjx_infant.analysis import gait
-from mjx_infant.control import rollout
+from mjx_infant import experiment
+from mjx_infant.analysis import contacts
+from mjx_infant.jobs import simulate
 from mjx_infant.jobs.runfolder import RunFolder
 
 from _table import Table, machine_line
@@ -25,7 +24,7 @@ from _table import Table, machine_line
 
 def peaks(tr: dict, weight: float, a) -> tuple[list[float], list[float]]:
     """Per-support-period peak vertical force [BW] of the arms and of the legs."""
-    t, c = gait.clean_contact(tr["time"], tr["limb_contact"], a.min_stance, a.min_swing, a.transient)
+    t, c = contacts.clean_contact(tr["time"], tr["limb_contact"], a.min_stance, a.min_swing, a.transient)
     k0 = tr["time"].size - t.size
     force = tr["limb_force"][k0:] / weight
     out = ([], [])
@@ -53,15 +52,11 @@ def main() -> None:
     for src in args.sources:
         run = RunFolder(src) if Path(src).is_dir() else None
         cfg = run.load_config() if run else experiment.load(args.config)
-        cfg = config.replace(cfg, episode=config.replace(cfg.episode, seconds=args.seconds))
-        body, space = experiment.build(cfg), experiment.space(cfg)
-        params = space.load(run.best_params_file if run else src)
-        res = jax.jit(rollout.make_rollout(body, space, cfg.episode, traces=True))(
-            params, jax.random.key(0), experiment.controller(cfg))
-        tr = {k: np.asarray(v) for k, v in res.traces._asdict().items()}
-        arms, legs = peaks(tr, body.weight, cfg.analysis)
+        sim = simulate.simulator(cfg, args.seconds, traces=True)
+        terms, tr = sim.one(sim.space.load(run.best_params_file if run else src))
+        arms, legs = peaks(tr, sim.infant.weight, cfg.analysis)
         cell = lambda v: f"{np.mean(v):.3f} ± {np.std(v):.3f} ({len(v)})" if v else "–"  # noqa: E731
-        table.row(f"| {src} | {'yes' if bool(res.terms.fell) else 'no'} | {cell(arms)} | {cell(legs)} |")
+        table.row(f"| {src} | {'yes' if terms['fell'] else 'no'} | {cell(arms)} | {cell(legs)} |")
     table.append_to(args.out)
 
 

@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_infant import experiment
-from mjx_infant.control import rollout
+from mjx_infant.jobs import simulate
 from mjx_infant.jobs.runfolder import RunFolder
 
 
@@ -32,17 +32,17 @@ def main() -> None:
         cfg, source = run.load_config(), run.best_params_file
     else:
         cfg, source = experiment.resolve(experiment.load(args.config)), args.params
-    sp = experiment.space(cfg)
-    x = sp.to_unit(sp.load(source))
     n = args.samples
-    fn = jax.jit(jax.vmap(rollout.make_rollout(experiment.build(cfg), sp, cfg.episode, worlds=n), in_axes=(0, 0, None)))
+    sim = simulate.simulator(cfg, worlds=n)
+    sp = sim.space
+    x = sp.to_unit(sp.load(source))
     keys = jax.random.split(jax.random.key(5), n)
     print(f"{source}, {cfg.episode.seconds:g} s episodes, {n} rollouts per sigma")
     print("| sigma (unit box) | fell | forward m, mean |\n|---:|---:|---:|")
     for sigma in args.sigma:
         xs = jnp.clip(x + sigma * jax.random.normal(jax.random.key(1), (n, sp.size)), 0.0, 1.0)
-        t = fn(jax.vmap(sp.from_unit)(xs), keys, experiment.controller(cfg)).terms
-        print(f"| {sigma:g} | {float(np.mean(np.asarray(t.fell))):.2f} | {float(np.mean(np.asarray(t.forward))):.3f} |")
+        t, _ = sim.many(jax.vmap(sp.from_unit)(xs), keys)
+        print(f"| {sigma:g} | {float(np.mean(t['fell'])):.2f} | {float(np.mean(t['forward'])):.3f} |")
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import jax.numpy as jnp
 
-from mjx_infant.analysis import study
+from mjx_infant.analysis import evaluation
 from mjx_infant.jobs.runfolder import RunFolder, SweepFolder
 from mjx_infant.model.body import LIMBS
 from mjx_infant.optim import objective
@@ -42,11 +42,11 @@ def main() -> None:
     ap.add_argument("--compare", action="append", default=[], metavar="PARAMS_JSON")
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
     args = ap.parse_args()
-    pts = [p for p in study.points(SweepFolder(args.sweep_dir)) if p.arm == args.arm]
+    pts = [p for p in evaluation.points(SweepFolder(args.sweep_dir)) if p.arm == args.arm]
     if not pts:
         raise SystemExit(f"{args.sweep_dir} has no points of the arm {args.arm!r}")
     cfg = RunFolder(pts[0].run_dir).load_config()
-    final, scales = study.final_weights(cfg), objective.scales(cfg.objective)
+    final, scales = evaluation.final_weights(cfg), objective.scales(cfg.objective)
     space, cache = experiment.space(cfg), {}
     table = Table(machine_line(args.sweep_dir, [f"arm={args.arm}"]), "",
                   "common score (fell fraction) of each final best, as grown and with a limb pair's phases "
@@ -57,7 +57,7 @@ def main() -> None:
     for name, params in sets:
         cells = []
         for limbs in SHIFTS.values():
-            s = study.score(cfg, shifted(params, limbs), final, scales, cache=cache)
+            s = evaluation.score(cfg, shifted(params, limbs), final, scales, cache=cache)
             cells.append(f"{s['score']:.2f} ({s['fell_rate']:.2f})")
         table.row(f"| {name} | " + " | ".join(cells) + " |")
     table.append_to(args.out)

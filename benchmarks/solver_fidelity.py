@@ -24,7 +24,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_infant import experiment
-from mjx_infant.control import rollout
+from mjx_infant.jobs import simulate
 
 from _table import Table, machine_line
 
@@ -45,11 +45,9 @@ VARIANTS = {
 
 
 def terms(config: str, overrides: list[str], u: jax.Array, keys: jax.Array) -> dict[str, np.ndarray]:
-    cfg = experiment.load(config, overrides)
-    space = experiment.space(cfg)
-    run = rollout.make_rollout(experiment.build(cfg), space, cfg.episode, worlds=len(u))
-    out = jax.jit(jax.vmap(run, in_axes=(0, 0, None)))(jax.vmap(space.from_unit)(u), keys, experiment.controller(cfg)).terms
-    return {k: np.asarray(getattr(out, k)) for k in (*TERMS, "fell")}
+    sim = simulate.simulator(experiment.load(config, overrides), worlds=len(u))
+    out, _ = sim.many(jax.vmap(sim.space.from_unit)(u), keys)
+    return {k: out[k] for k in (*TERMS, "fell")}
 
 
 def main() -> None:

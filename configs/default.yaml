@@ -1,5 +1,5 @@
 # The body of Table 1 on the default floor. Every key is optional: omitted keys take the
-# defaults documented in mjx_infant/body.py and mjx_infant/floor.py.
+# defaults documented in mjx_infant/model/body.py and mjx_infant/model/floor.py.
 body:
   head_length: 0.16
   head_mass: 1.0

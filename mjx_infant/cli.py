@@ -56,67 +56,17 @@ def cmd_model(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from mjx_infant import config, experiment
     from mjx_infant.jobs import bench
 
-    cfg = experiment.load(args.config, args.overrides)
-    # The MJX rows run the config's MJX backend (jax where it names auto or c); the C rows MuJoCo C.
-    mjx_impl = cfg.sim.impl if cfg.sim.impl in ("jax", "warp") else "jax"
-    inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl=mjx_impl)))
-    print(f"machine: {bench.machine()}", flush=True)
-    rows = []
-    for b in args.batch:
-        rows.append(bench.bench_mjx(inf, b, args.steps, args.repeats))
-        print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
-    for b in args.closed_loop or []:
-        rows.append(bench.bench_rollout(inf, cfg, b, args.steps, args.repeats))
-        print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
-    if args.c_threads != 0:
-        threads = args.c_threads if args.c_threads > 0 else os.cpu_count()
-        for b in args.c_batch or args.batch:
-            rows.append(bench.bench_c(inf, b, args.steps, threads, args.repeats))
-            print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
-        c_inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl="c")))
-        for b in args.closed_loop or []:  # the C engine's thread pool takes every core
-            rows.append(bench.bench_rollout(c_inf, cfg, b, args.steps, args.repeats))
-            print(bench.table(rows[-1:]).splitlines()[-1], flush=True)
-    text = bench.report(rows, "mjx-infant bench " + shlex.join(sys.argv[2:]), inf)
-    print("\n" + text)
-    if args.append:
-        with open(args.append, "a") as f:
-            f.write("\n" + text)
-        print(f"appended to {args.append}")
+    bench.run(args.config, args.overrides, args.batch, args.steps, args.repeats, args.closed_loop or [],
+              args.c_threads, args.c_batch, args.append, "mjx-infant bench " + shlex.join(sys.argv[2:]))
     return 0
 
 
 def cmd_simulate(args) -> int:
-    import jax
-    import numpy as np
+    from mjx_infant.jobs import simulate
 
-    from mjx_infant import experiment
-    from mjx_infant.control import rollout
-    from mjx_infant.jobs import runfolder
-    from mjx_infant.model.body import JOINT_NAMES, LIMBS
-
-    overrides = list(args.overrides) + ([f"episode.seconds={args.seconds}"] if args.seconds is not None else [])
-    cfg = experiment.resolve(experiment.load(args.config, overrides))  # terms.json's config names the engine
-    space = experiment.space(cfg)
-    p = space.load(args.params) if args.params else space.from_unit(jax.numpy.full(space.size, 0.5))
-    out = runfolder.SimFolder(args.out)
-    if out.path.exists() and any(out.path.iterdir()) and not args.force:
-        raise UsageError(f"{out.path} exists and is not empty; pass --force to overwrite its files")
-    inf = experiment.build(cfg)
-    run = rollout.make_rollout(inf, space, cfg.episode, traces=True)
-    print(f"simulating {cfg.episode.seconds:g} s (compiling first, tens of seconds on CPU) ...", flush=True)
-    result = jax.jit(run)(p, jax.random.key(args.seed), experiment.controller(cfg))
-    terms = {k: (bool(v) if v.dtype == bool else float(v)) for k, v in result.terms._asdict().items()}
-    traces = {k: np.asarray(v) for k, v in result.traces._asdict().items()}
-    written = out.write(cfg, terms, space.to_json(p), dict(traces, joint_names=np.asarray(JOINT_NAMES),
-                                                           limb_names=np.asarray(LIMBS)))
-    status = "fell at %.2f s" % terms["fall_time"] if terms["fell"] else "did not fall"
-    if terms["nonfinite"]:
-        status += ", state became non-finite at %.2f s" % terms["nonfinite_time"]
-    print(f"forward {terms['forward']:.3f} m, {status}; wrote {', '.join(written)} to {out.path}")
+    print(simulate.simulate(args.config, args.overrides, args.params, args.seconds, args.seed, args.out, args.force))
     return 0
 
 
@@ -132,9 +82,9 @@ def _distributed_args(p: argparse.ArgumentParser) -> None:
 
 def _join(args) -> None:
     if args.distributed:
-        from mjx_infant.optim import shard
+        from mjx_infant.jobs import processes
 
-        shard.initialize(args.coordinator, args.num_processes, args.process_id)
+        processes.initialize(args.coordinator, args.num_processes, args.process_id)
 
 
 def cmd_develop(args) -> int:
@@ -172,20 +122,22 @@ def cmd_analyze(args) -> int:
 
 
 def cmd_study(args) -> int:
-    from mjx_infant.analysis import study
+    from mjx_infant.analysis import evaluation, study
 
-    if args.seconds < study.CRAWL_SECONDS:
-        raise UsageError(f"--seconds {args.seconds:g}: the crawl criterion needs at least {study.CRAWL_SECONDS:g} s")
+    if args.seconds < evaluation.CRAWL_SECONDS:
+        raise UsageError(f"--seconds {args.seconds:g}: the crawl criterion needs at least "
+                         f"{evaluation.CRAWL_SECONDS:g} s")
     what = "every point's best" if args.no_chains else "every point's best and every chain's"
     print(f"re-simulating {what} for {args.seconds:g} s ...", flush=True)
-    rows = study.evaluate(args.sweep_dir, seconds=args.seconds, chains=not args.no_chains, compare=args.compare,
-                          reference=args.reference)
-    print(f"common scores: {study.SCORE_KEYS} rollouts of every point's best at its training length ...", flush=True)
-    score_rows = study.scores(args.sweep_dir, compare=args.compare, reference=args.reference)
+    rows = evaluation.evaluate(args.sweep_dir, seconds=args.seconds, chains=not args.no_chains,
+                               compare=args.compare, reference=args.reference)
+    print(f"common scores: {evaluation.SCORE_KEYS} rollouts of every point's best at its training length ...",
+          flush=True)
+    score_rows = evaluation.scores(args.sweep_dir, compare=args.compare, reference=args.reference)
     path = study.report(args.sweep_dir, rows, reference=args.reference, score_rows=score_rows)
     print(f"wrote {path}, study.json, study_curves.png and study_speeds.png in {path.parent}")
     if args.export:
-        print(f"copied {len(study.export(args.sweep_dir, args.export))} files (no checkpoints) to {args.export}")
+        print(f"copied {len(study.export(args.sweep_dir, args.export))} files (no checkpoints or metrics.jsonl) to {args.export}")
     return 0
 
 
@@ -299,7 +251,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="also evaluate and score this parameter set under the reference arm's config "
                         "(repeatable), e.g. configs/params/diagonal.json")
     p.add_argument("--export", default=None, metavar="DIR",
-                   help="then copy the study's small files (no checkpoints) to DIR, e.g. results/stage_order")
+                   help="then copy the study's small files (no checkpoints or metrics.jsonl) to DIR, e.g. results/stage_order")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("landscape", help="the phase landscape: a gains-only search per phase pattern, scored, "

@@ -24,10 +24,12 @@ from mjx_infant.control.params import ParamsConfig, Space
 from mjx_infant.control.rollout import EpisodeConfig
 from mjx_infant.errors import ConfigError
 from mjx_infant.model import infant
-from mjx_infant.model.body import BodyConfig, PostureConfig, SimConfig
+from mjx_infant.model.body import BodyConfig, SimConfig
+from mjx_infant.model.posture import PostureConfig
 from mjx_infant.model.floor import FloorConfig
-from mjx_infant.optim import develop, es, objective, schedule
-from mjx_infant.optim.develop import AnnealConfig, Development, DevelopKnobs
+from mjx_infant.optim import development, objective, schedule
+from mjx_infant.optim.development import AnnealConfig, Development, DevelopKnobs
+from mjx_infant.optim.modes import MODES
 from mjx_infant.optim.objective import ObjectiveConfig
 from mjx_infant.optim.schedule import ScheduleConfig
 
@@ -44,7 +46,7 @@ class RunConfig:
 
 @dataclass(frozen=True)
 class AnalysisConfig:
-    """How `mjx-infant analyze` re-simulates and measures (`analysis.gait` documents each rule)."""
+    """How `mjx-infant analyze` re-simulates and measures (docs/analysis.md documents each rule)."""
 
     seconds: float = param(12.0, lo=1.0, hi=600.0,
                            doc="re-simulation length [s], whatever the episode's: 10 cycles after the transient "
@@ -85,17 +87,15 @@ def load(path: str | Path | None = None, overrides: list[str] = ()) -> Config:
 
 def check(cfg: Config, source: str) -> None:
     """What a develop run needs beyond each section's own bounds."""
-    total = sum(getattr(cfg.schedule.stages, s).iterations for s in cfg.schedule.order)
     if cfg.run.checkpoint_every % cfg.run.chunk:
         raise ConfigError(f"'run.checkpoint_every' in {source}: {cfg.run.checkpoint_every} must be a multiple of "
                           f"run.chunk ({cfg.run.chunk})")
-    if total % cfg.run.chunk:
-        raise ConfigError(f"'schedule.stages.*.iterations' in {source}: the total over the stages ({total}) must be "
-                          f"a multiple of run.chunk ({cfg.run.chunk})")
+    if cfg.schedule.total % cfg.run.chunk:
+        raise ConfigError(f"'schedule.stages.*.iterations' in {source}: the total over the stages "
+                          f"({cfg.schedule.total}) must be a multiple of run.chunk ({cfg.run.chunk})")
     if cfg.anneal.initial and not Path(cfg.anneal.initial).is_file():
         raise ConfigError(f"'anneal.initial' in {source}: {cfg.anneal.initial} does not exist")
-    if cfg.anneal.mode in es.MODES:  # before a run folder is made
-        es.require(cfg.anneal.mode)
+    MODES[cfg.anneal.mode].require(cfg.anneal)  # before a run folder is made
     _start_mask(cfg.anneal, space(cfg), source)
 
 
@@ -130,9 +130,9 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
     a = cfg.anneal
     x0 = sp.to_unit(sp.load(a.initial)) if a.initial else jnp.full(sp.size, 0.5)
     table = schedule.make(cfg.schedule, sp).table
-    return DevelopKnobs(key=jax.random.key(a.seed), sa=develop.sa_params(a, sp), stage_cooling=jnp.float32(a.stage_cooling),
-                        sweeps=jnp.int32(a.sweeps), w=jnp.float32(cfg.objective.w),
-                        scales=objective.scales(cfg.objective), control=controller(cfg),
+    return DevelopKnobs(key=jax.random.key(a.seed), sa=development.sa_params(a, sp),
+                        stage_cooling=jnp.float32(a.stage_cooling), sweeps=jnp.int32(a.sweeps),
+                        w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective), control=controller(cfg),
                         schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
                         init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)))
 
@@ -157,14 +157,14 @@ def static_signature(cfg: Config) -> str:
         node.pop(last)
     # one start point for every chain is evaluated once: spread or not is a program's structure
     data["start_spread"] = cfg.anneal.init_spread > 0 or bool(cfg.anneal.random_start)
-    data["schedule_total"] = sum(getattr(cfg.schedule.stages, s).iterations for s in cfg.schedule.order)
+    data["schedule_total"] = cfg.schedule.total
     return json.dumps(data, sort_keys=True)
 
 
 def make_run(cfg: Config, body: infant.Infant | None = None, chunk: int | None = None, runs: int = 1) -> Development:
-    """`develop.make_run` on the config's static part (see `NUMERIC`); the numbers come in as
+    """`development.make` on the config's static part (see `NUMERIC`); the numbers come in as
     `knobs(cfg, dev.space)`. `body`: an Infant already built from `cfg`; `chunk`: iterations per
     call (default `run.chunk`); `runs`: how many runs the caller stacks (a sweep group)."""
     sp = space(cfg)
-    return develop.make_run(build(cfg) if body is None else body, sp, cfg.episode, cfg.anneal,
+    return development.make(build(cfg) if body is None else body, sp, cfg.episode, cfg.anneal,
                             schedule.make(cfg.schedule, sp), cfg.run.chunk if chunk is None else chunk, runs)

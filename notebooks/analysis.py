@@ -48,8 +48,7 @@ for name in dict.fromkeys(stage):
 
 # %%
 infant, sims = analysis.resimulate(run, seconds=run.config.analysis.seconds)
-metrics = {name: analysis.gait_metrics(terms, traces, run.config.body, run.config.analysis)
-           for name, (terms, traces) in sims.items()}
+metrics = {name: analysis.gait_metrics(terms, traces, infant, run.config) for name, (terms, traces) in sims.items()}
 for key in metrics["best"]:
     print(f"{key:>24}  trained: {metrics['best'][key]}   untrained: {metrics['initial'][key]}")
 
@@ -62,7 +61,7 @@ figures.mkdir(exist_ok=True)
 analysis.fig_gains(run, "kp", figures / "gains_kp.png")
 analysis.fig_phases(run, figures / "phases.png")
 analysis.fig_roll(sims, figures / "roll_phase_portrait.png", run.config.analysis)
-analysis.fig_gait_diagram(sims, figures / "gait_diagram.png")
+analysis.fig_gait_diagram(sims, figures / "gait_diagram.png", run.config.analysis)
 analysis.fig_force(sims, figures / "leg_force.png")
 try:
     from IPython.display import Image, display

@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 from mjx_infant import cli
+from mjx_infant.model.body import LIMBS
 
 ROOT = Path(__file__).parents[1]
 TINY = ["anneal.population=2", "episode.seconds=1.0", "run.chunk=1", "run.checkpoint_every=1", "schedule.ramp=1",
@@ -39,8 +40,12 @@ def test_analyze_writes_figures_and_report(run_dir):
     metrics = json.loads((run_dir / "gait_metrics.json").read_text())
     assert set(metrics) == {"best", "initial"}
     assert {"duty_factor", "diagonality_percent", "gait", "speed_m_per_s", "cost_of_transport",
-            "roll_return_multiplier", "fell"} <= set(metrics["best"])
-    assert "untrained" in report and "trained" in report
+            "roll_return_multiplier", "fell", "knee_air_per_swing", "knee_flights_per_cycle"} <= set(metrics["best"])
+    assert set(metrics["best"]["phase"]) == set(metrics["best"]["phase"]["left_arm"]) == set(LIMBS)
+    for knee in ("left_leg", "right_leg"):  # a number, or null with its reason
+        air = metrics["best"]["knee_air_per_swing"][knee]
+        assert air["mean"] is not None or metrics["best"]["reasons"]["knee_air_per_swing"][knee]
+    assert "untrained" in report and "trained" in report and "### Knee steps" in report
 
 
 # Every re-simulation here is 1 s long, the run's episode, so all share one compiled rollout.

@@ -1,12 +1,17 @@
-"""The simulated-annealing core of `anneal`: optimisation, Metropolis statistics, reflection, modes, recost."""
+"""The simulated-annealing core (`anneal`) and its modes (`walkers`, `chains`, `tempering`): optimisation,
+Metropolis statistics, reflection, modes, recost."""
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 from mjx_infant.optim.anneal import Annealer, SAParams, SAState, reflect
+from mjx_infant.optim.chains import Chains
+from mjx_infant.optim.strategy import best_index
+from mjx_infant.optim.tempering import Tempering
+from mjx_infant.optim.walkers import Walkers
 
-# the strategy object is static (hashable), so the unbound methods jit with it as a static argument
+# the strategy object is static (hashable), so the unbound methods (every mode's) jit with it as a static argument
 init = jax.jit(Annealer.init, static_argnums=0)
 ask = jax.jit(Annealer.ask, static_argnums=0)
 tell = jax.jit(Annealer.tell, static_argnums=0)
@@ -36,7 +41,7 @@ def make_run(annealer, params, cost, iters, mask_fn=None):
 
 def test_shifted_quadratic_reaches_optimum():
     c = jnp.array([0.2, 0.7, 0.4, 0.9])
-    annealer = Annealer(pop_size=16, num_dims=4)
+    annealer = Walkers(pop_size=16, num_dims=4)
     params = params_for(annealer, t0=0.01, cooling=0.995)  # T ends at 0.01 * 0.995**1500 = 5e-6
     state = make_run(annealer, params, lambda x: jnp.sum((x - c) ** 2, -1), 1500)(
         jax.random.key(0), jnp.full(4, 0.5))
@@ -60,7 +65,7 @@ def rastrigin(x):
 
 
 def test_rastrigin_finds_global_basin():
-    annealer = Annealer(pop_size=64, num_dims=5)
+    annealer = Walkers(pop_size=64, num_dims=5)
     iters, t_end = 3000, 1e-3
     params = params_for(annealer, t0=10.0, cooling=(t_end / 10.0) ** (1 / iters), target_accept=0.1)
     # One coordinate per iteration (the mask cycles through them). With isotropic 5-D steps and
@@ -82,7 +87,7 @@ def test_rastrigin_finds_global_basin():
 @pytest.mark.parametrize("delta,temperature", [(1.0, 1.0), (0.5, 0.25)])
 def test_metropolis_acceptance_frequency(delta, temperature):
     P, rounds = 20000, 5
-    annealer = Annealer(pop_size=P, num_dims=1, mode="chains")
+    annealer = Chains(pop_size=P, num_dims=1)
     params = params_for(annealer, t0=temperature, cooling=1.0, adapt_rate=0.0)
     state = init(annealer, jax.random.key(3), jnp.full(1, 0.5), jnp.zeros(P), params)
     count = 0
@@ -99,7 +104,7 @@ def test_metropolis_acceptance_frequency(delta, temperature):
 
 def test_metropolis_edge_cases():
     P = 6
-    annealer = Annealer(pop_size=P, num_dims=2, mode="chains")
+    annealer = Chains(pop_size=P, num_dims=2)
     params = params_for(annealer, t0=1e-3)
     f0 = jnp.array([0.0, 0.0, 0.0, 0.0, jnp.inf, jnp.nan])
     state = init(annealer, jax.random.key(4), jnp.full(2, 0.5), f0, params)
@@ -126,7 +131,7 @@ def test_reflect_folds_like_a_triangle_wave():
 def test_proposals_in_box_masked_exact_and_symmetric():
     P = 20000
     # huge steps from the faces and corners: everything folds back into [0, 1]
-    annealer = Annealer(pop_size=P, num_dims=4)
+    annealer = Walkers(pop_size=P, num_dims=4)
     params = params_for(annealer, sigma0=3.0)
     x0 = jnp.tile(jnp.array([[0.0, 1.0, 1e-7, 0.999], [0.3, 0.6, 0.01, 0.5]]), (P // 2, 1))
     x0 = x0 + jax.random.uniform(jax.random.key(6), x0.shape) * 1e-3 * jnp.array([0, 0, 1, 1])
@@ -180,12 +185,12 @@ def _restart(annealer, params, f_new, df=None, temperature=None, cool=False):
                 None if df is None else jnp.asarray(df, jnp.float32))
 
 
-@pytest.mark.parametrize("mode", ["chains", "walkers"])
+@pytest.mark.parametrize("mode", [Chains, Walkers])
 def test_restart_sets_an_absolute_stage_temperature(mode):
     """A stage's T accepts its median uphill move with probability stage_accept, whatever T was
     before (no compounding), with the step size back at sigma0. The uphill moves are the
     caller's `df` (the develop program's: U without the fall penalty), by default f' - f."""
-    annealer = Annealer(pop_size=8, num_dims=2, mode=mode)
+    annealer = mode(pop_size=8, num_dims=2)
     params = params_for(annealer, t0=123.0, cooling=0.5, stage_accept=0.5, sigma0=0.07, adapt_rate=0.0)
     f_new = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, -1.0, 9.0]  # the 9.0 fell: a penalty of 5 over a relief of 0.05
     df = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, -1.0, 0.05]
@@ -212,7 +217,7 @@ def test_restart_sets_an_absolute_stage_temperature(mode):
 
 
 def test_chains_cool_geometrically_to_the_floor():
-    annealer = Annealer(pop_size=8, num_dims=3, mode="chains")
+    annealer = Chains(pop_size=8, num_dims=3)
     state = _random_tells(annealer, params_for(annealer, t0=2.0, cooling=0.9, adapt_rate=0.2))
     np.testing.assert_allclose(np.asarray(state.temperature), 2.0 * 0.9 ** 6, rtol=1e-5)
     state = _random_tells(annealer, params_for(annealer, t0=1.0, cooling=0.1, t_min=0.05), n=4)
@@ -225,7 +230,7 @@ def test_walkers_resample_by_the_temperature_step():
     step that holds T moves no one."""
     P, T0, cooling = 400, 0.5, 0.5
     f0 = np.asarray(jax.random.uniform(jax.random.key(5), (P,), maxval=2.0), np.float64)
-    annealer = Annealer(pop_size=P, num_dims=1, mode="walkers")
+    annealer = Walkers(pop_size=P, num_dims=1)
     params = params_for(annealer, t0=T0, cooling=cooling, adapt_rate=0.2)
     x0 = jnp.linspace(0.0, 1.0, P)[:, None]
     state = init(annealer, jax.random.key(3), x0, jnp.asarray(f0, jnp.float32), params, aux0={"source": jnp.arange(P)})
@@ -245,7 +250,7 @@ def test_walkers_resample_by_the_temperature_step():
     np.testing.assert_allclose(np.asarray(held.temperature), T0, rtol=1e-6)
 
 
-@pytest.mark.parametrize("mode", ["walkers", "chains"])
+@pytest.mark.parametrize("mode", [Walkers, Chains])
 def test_a_stage_temperature_is_set_by_the_landscape_not_the_noise(mode):
     """The failure this schedule replaces: population annealing that chose its steps by the ESS
     of the incremental weights cooled to the level of the rollout noise (SD 0.005) within 10-17
@@ -260,7 +265,7 @@ def test_a_stage_temperature_is_set_by_the_landscape_not_the_noise(mode):
 
     starts = []
     for P in (8, 64, 512):
-        annealer = Annealer(pop_size=P, num_dims=n, mode=mode)
+        annealer = mode(pop_size=P, num_dims=n)
         params = params_for(annealer, t0=1.0, cooling=stage_cooling ** (1 / iters), sigma0=0.08, adapt_rate=0.3,
                             sigma_min=0.005, sigma_max=0.3, t_min=1e-6)
 
@@ -287,7 +292,7 @@ def test_a_stage_temperature_is_set_by_the_landscape_not_the_noise(mode):
 
 def test_circular_coordinates_wrap_and_gait_moves_shift_half_a_cycle():
     P = 20000
-    annealer = Annealer(pop_size=P, num_dims=3, circular=(0, 1), jumps=((0, 1),))
+    annealer = Walkers(pop_size=P, num_dims=3, circular=(0, 1), jumps=((0, 1),))
     params = params_for(annealer, sigma0=0.05)
     x0 = jnp.array([0.98, 0.02, 0.98])
     state = init(annealer, jax.random.key(6), x0, jnp.zeros(P), params)
@@ -322,7 +327,7 @@ def test_step_size_shrinks_while_steps_from_standing_points_fall():
     exceeds max_fall: a population whose steps are all accepted but mostly fall shrinks its step
     at the full rate; falls from points that had fallen already do not count."""
     P, rate = 10, 0.5
-    annealer = Annealer(pop_size=P, num_dims=2, mode="walkers")
+    annealer = Walkers(pop_size=P, num_dims=2)
     params = params_for(annealer, sigma0=0.1, adapt_rate=rate, target_accept=0.3, max_fall=0.3, sigma_max=1.0)
     state = init(annealer, jax.random.key(1), jnp.full(2, 0.5), jnp.full(P, 10.0), params)
     state, x_new = ask(annealer, state, params)
@@ -344,7 +349,7 @@ def test_step_size_shrinks_while_steps_from_standing_points_fall():
 
 def test_step_scale_gives_each_coordinate_its_step():
     P = 20000
-    annealer = Annealer(pop_size=P, num_dims=2)
+    annealer = Walkers(pop_size=P, num_dims=2)
     params = params_for(annealer, sigma0=0.02, step_scale=jnp.array([1.0, 0.25]))
     _, y = ask(annealer, init(annealer, jax.random.key(8), jnp.full(2, 0.5), jnp.zeros(P), params), params)
     std = np.asarray(y).std(axis=0)
@@ -362,8 +367,8 @@ def test_walkers_descend_a_sphere_faster_than_independent_chains():
                 t_min=1e-6)
     for seed in range(3):
         best = {}
-        for mode in ("walkers", "chains"):
-            annealer = Annealer(pop_size=16, num_dims=36, mode=mode)
+        for mode in (Walkers, Chains):
+            annealer = mode(pop_size=16, num_dims=36)
             params = params_for(annealer, **base)
 
             def step(state, _):
@@ -375,14 +380,14 @@ def test_walkers_descend_a_sphere_faster_than_independent_chains():
                 x0 = jnp.full((16, 36), 0.5)
                 return jax.lax.scan(step, annealer.init(key, x0, cost(x0), params), None, length=iters)[0]
 
-            best[mode] = float(Annealer.best(run(jax.random.key(seed)))[1])
+            best[mode.modes[0]] = float(Annealer.best(run(jax.random.key(seed)))[1])
         assert best["walkers"] < 0.02 * start, (seed, best, start)
         assert best["chains"] > 0.2 * start, (seed, best, start)
 
 
 def test_tempering_ladder():
     P, ratio = 5, 2.0
-    annealer = Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=ratio)
+    annealer = Tempering(pop_size=P, num_dims=3, ladder_ratio=ratio)
     ladder = ratio ** -np.arange(P)  # rung 0 at the schedule's temperature, the others below it
     params = params_for(annealer, t0=0.5, cooling=0.9)
     state = init(annealer, jax.random.key(11), jnp.full(3, 0.5), jnp.zeros(P), params)
@@ -399,7 +404,7 @@ def test_tempering_ladder():
 
 def _exchange_step(P, f0, iteration):
     """One tell in "tempering" where no proposal is accepted (f_new = inf), so only exchanges move states."""
-    annealer = Annealer(pop_size=P, num_dims=2, mode="tempering", ladder_ratio=10.0)
+    annealer = Tempering(pop_size=P, num_dims=2, ladder_ratio=10.0)
     params = params_for(annealer, t0=1.0, cooling=1.0)
     x0 = jnp.stack([jnp.full(2, 0.1 * (i + 1)) for i in range(P)])
     state = init(annealer, jax.random.key(12), x0, jnp.asarray(f0), params)
@@ -433,7 +438,7 @@ def test_tempering_exchange():
 
 def test_recost_replaces_costs_and_changes_acceptance():
     P = 64
-    annealer = Annealer(pop_size=P, num_dims=2)
+    annealer = Walkers(pop_size=P, num_dims=2)
     params = params_for(annealer, t0=1e-3, adapt_rate=0.0)
     state = init(annealer, jax.random.key(13), jnp.full(2, 0.5), jnp.zeros(P), params)
     state, x_new = ask(annealer, state, params)
@@ -448,9 +453,9 @@ def test_recost_replaces_costs_and_changes_acceptance():
     assert np.all(np.asarray(after.accepted))  # now every proposal is an improvement
     np.testing.assert_array_equal(np.asarray(after.best_f), 1.0)
 
-    # without best_f the old best is on another scale: each member's best restarts at its current point
+    # at a stage's start each member's best restarts at its current point (the stage's own bests)
     state = state._replace(best_f=jnp.full(P, -3.0), best_x=jnp.zeros((P, 2)))
-    reset = recost(annealer, state, jnp.full(P, 2.0))
+    reset = recost(annealer, state, jnp.full(P, 2.0), jnp.full(P, -1.0), True)
     np.testing.assert_array_equal(np.asarray(reset.best_f), 2.0)
     np.testing.assert_array_equal(np.asarray(reset.best_x), np.asarray(state.x))
 
@@ -458,10 +463,11 @@ def test_recost_replaces_costs_and_changes_acceptance():
 # --- PyTrees, jit, vmap ----------------------------------------------------------------------------
 
 def test_static_strategy_and_vmapped_sweep():
-    annealer = Annealer(pop_size=4, num_dims=3, mode="chains")
-    assert hash(annealer) == hash(Annealer(pop_size=4, num_dims=3, mode="chains"))
-    with pytest.raises(ValueError):
-        Annealer(pop_size=4, num_dims=3, mode="swarm")
+    annealer = Chains(pop_size=4, num_dims=3)
+    assert hash(annealer) == hash(Chains(pop_size=4, num_dims=3))
+    assert annealer != Walkers(pop_size=4, num_dims=3)  # another mode is another static argument
+    with pytest.raises(TypeError):  # the shared machinery alone is no mode
+        Annealer(pop_size=4, num_dims=3)
     params = annealer.default_params()
     assert all(isinstance(leaf, jax.Array) for leaf in params)
     # a sweep over two initial temperatures and two step sizes, vmapped over SAParams leaves
@@ -512,7 +518,7 @@ def _noisy_run(paired, noisy, seed):
     keys (the documented protocol), else compared with their stored costs. Returns the mean
     acceptance, the population's best, its stored cost and its mean over 8 fresh keys."""
     P, iters = 16, 700
-    annealer = Annealer(pop_size=P, num_dims=N_NOISY, mode="chains")
+    annealer = Chains(pop_size=P, num_dims=N_NOISY)
     params = params_for(annealer, t0=0.01, cooling=0.995, sigma0=0.08)
     key = jax.random.key(seed)
     cost = noisy_sphere if noisy else (lambda x, keys: true_value(x))
@@ -553,7 +559,7 @@ def test_noisy_objective_paired_acceptance_and_honest_best(seed):
 
 def test_tempering_ladder_is_bounded_at_any_population():
     P, ratio, rungs = 4096, 1.5, 8
-    annealer = Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=ratio, rungs=rungs)
+    annealer = Tempering(pop_size=P, num_dims=3, ladder_ratio=ratio, rungs=rungs)
     params = params_for(annealer, t0=1.0, cooling=0.995)
     state = init(annealer, jax.random.key(15), jnp.full(3, 0.5), jnp.zeros(P), params)
     T = np.asarray(state.temperature)
@@ -565,14 +571,18 @@ def test_tempering_ladder_is_bounded_at_any_population():
     T = np.asarray(state.temperature)
     assert np.all(np.isfinite(T))
     np.testing.assert_allclose(T / T[0], ratio ** -(np.arange(P) % rungs), rtol=1e-5)
-    with pytest.raises(ValueError, match="finite"):
-        Annealer(pop_size=P, num_dims=3, mode="tempering", ladder_ratio=1e6, rungs=8)
+    from mjx_infant import experiment
+    from mjx_infant.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"anneal.ladder_ratio 1000000.0 \*\* \(anneal.rungs 8 - 1\) must stay below"):
+        experiment.load(None, ["anneal.mode=tempering", "anneal.ladder_ratio=1e6"])
+    experiment.load(None, ["anneal.mode=walkers", "anneal.ladder_ratio=1e6"])  # the ladder is tempering's alone
 
 
 def test_exchange_stays_inside_a_replica():
     # rungs 2: replicas (0, 1), (2, 3). Odd iterations would pair (1, 2), across replicas: no exchange,
     # although the hotter member 2 holds a far lower cost than member 1.
-    annealer = Annealer(pop_size=4, num_dims=2, mode="tempering", ladder_ratio=10.0, rungs=2)
+    annealer = Tempering(pop_size=4, num_dims=2, ladder_ratio=10.0, rungs=2)
     params = params_for(annealer, t0=1.0, cooling=1.0)
     x0 = jnp.stack([jnp.full(2, 0.1 * (i + 1)) for i in range(4)])
     state = init(annealer, jax.random.key(16), x0, jnp.array([100.0, 100.0, 0.0, 100.0]), params)
@@ -587,7 +597,7 @@ def test_exchange_stays_inside_a_replica():
 
 
 def test_population_best_skips_nan():
-    annealer = Annealer(pop_size=4, num_dims=2)
+    annealer = Walkers(pop_size=4, num_dims=2)
     params = annealer.default_params()
     state = init(annealer, jax.random.key(17), jax.random.uniform(jax.random.key(18), (4, 2)),
                  jnp.array([jnp.nan, 2.0, 1.0, jnp.nan]), params)
@@ -595,7 +605,7 @@ def test_population_best_skips_nan():
     assert float(f) == 1.0
     np.testing.assert_array_equal(np.asarray(x), np.asarray(state.best_x[2]))
     x, f = jax.jit(Annealer.best)(state._replace(best_f=jnp.full(4, jnp.nan)))
-    assert np.isnan(float(f)) and int(Annealer.best_index(jnp.full(4, jnp.nan))) == 0
+    assert np.isnan(float(f)) and int(best_index(jnp.full(4, jnp.nan))) == 0
 
 
 def test_selection_resamples_by_boltzmann_weight():
@@ -603,7 +613,7 @@ def test_selection_resamples_by_boltzmann_weight():
     w_j = exp(-s (f_j - min f) / T) normalised, and travels with its point, step size and aux;
     every member's best stays its own. Proposals that cannot be accepted isolate the step."""
     P, T, s = 400, 0.5, 2.0
-    annealer = Annealer(pop_size=P, num_dims=1, mode="chains")
+    annealer = Chains(pop_size=P, num_dims=1)
     params = params_for(annealer, t0=T, cooling=1.0, selection=s, adapt_rate=0.0)
     f0 = jax.random.uniform(jax.random.key(5), (P,), maxval=2.0)
     x0 = jnp.linspace(0.0, 1.0, P)[:, None]
@@ -624,7 +634,7 @@ def test_selection_resamples_by_boltzmann_weight():
 
 
 def test_selection_zero_is_the_independent_chains_bit_for_bit():
-    annealer = Annealer(pop_size=8, num_dims=5, mode="chains")
+    annealer = Chains(pop_size=8, num_dims=5)
     cost = lambda x: jnp.sum((x - 0.3) ** 2, -1)  # noqa: E731
     a = make_run(annealer, params_for(annealer), cost, 50)(jax.random.key(4), jnp.full(5, 0.5))
     b = make_run(annealer, params_for(annealer, selection=0.0), cost, 50)(jax.random.key(4), jnp.full(5, 0.5))
@@ -636,7 +646,7 @@ def test_selection_zero_is_the_independent_chains_bit_for_bit():
 def test_selection_speeds_a_smooth_descent():
     """On a 36-D sphere at 16 chains, following the winners reaches a lower best in 300 iterations
     on every seed (docs/benchmarks.md measures how much faster)."""
-    annealer = Annealer(pop_size=16, num_dims=36, mode="chains")
+    annealer = Chains(pop_size=16, num_dims=36)
     cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
     base = dict(t0=1.0, cooling=0.995, sigma0=0.08, sigma_min=0.005, sigma_max=0.3)
     for seed in range(3):
@@ -679,13 +689,13 @@ def _fake_rollout(space):
 @pytest.mark.parametrize("noise", ["paired", "stored"])
 def test_develop_program_on_a_noisy_objective(infant, monkeypatch, noise):
     from mjx_infant import experiment
-    from mjx_infant.optim import develop
+    from mjx_infant.optim import development
 
     cfg = experiment.load(None, [f"anneal.noise={noise}", "anneal.population=16", "anneal.init_spread=0",
                                  "anneal.stage_cooling=0.01", "anneal.best_evals=8",
                                  "anneal.sigma0=0.08",
                                  "schedule.order=[efficient]", "schedule.stages.efficient.iterations=400"])
-    monkeypatch.setattr(develop.rollout, "make_rollout", _fake_rollout(experiment.space(cfg)))
+    monkeypatch.setattr(development.rollout, "make_rollout", _fake_rollout(experiment.space(cfg)))
     dev = experiment.make_run(cfg, infant, chunk=400)
     kn = experiment.knobs(cfg, dev.space)
     state = jax.jit(dev.init)(kn)
@@ -710,12 +720,12 @@ def test_develop_program_on_a_noisy_objective(infant, monkeypatch, noise):
 
 def test_random_start_draws_each_chains_phases_and_keeps_the_rest(infant, monkeypatch):
     from mjx_infant import experiment
-    from mjx_infant.optim import develop
+    from mjx_infant.optim import development
 
     over = ["anneal.population=64", "anneal.random_start=[gamma]", "schedule.order=[efficient]",
             "schedule.stages.efficient.iterations=5"]
     cfg = experiment.load(None, over)
-    monkeypatch.setattr(develop.rollout, "make_rollout", _fake_rollout(experiment.space(cfg)))
+    monkeypatch.setattr(development.rollout, "make_rollout", _fake_rollout(experiment.space(cfg)))
     dev = experiment.make_run(cfg, infant, chunk=5)
     phases = dev.space.group_mask(("gamma",)) > 0
     state = jax.jit(dev.init)(experiment.knobs(cfg, dev.space))

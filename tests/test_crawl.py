@@ -6,7 +6,8 @@ import pytest
 
 from mjx_infant import experiment
 from mjx_infant.analysis import gait, steps
-from mjx_infant.control import rollout
+from mjx_infant.jobs import simulate
+from mjx_infant.model.body import LIMBS
 
 SECONDS = 10.0
 
@@ -14,41 +15,40 @@ SECONDS = 10.0
 @pytest.fixture(scope="module")
 def crawl():
     cfg = experiment.resolve(experiment.load(None, [f"episode.seconds={SECONDS}"]))
-    inf, space = experiment.build(cfg), experiment.space(cfg)
-    run = jax.jit(rollout.make_rollout(inf, space, cfg.episode, traces=True))
-    out = {}
+    sim = simulate.simulator(cfg, traces=True)
+    space = sim.space
     stiff = space.load("configs/params/untrained_stiff.json")
-    for name, p in (("hand-set", space.load("configs/params/diagonal.json")),
-                    ("untrained", space.from_unit(jax.numpy.full(space.size, 0.5))),
-                    ("stiff", stiff), ("stiff in phase", stiff._replace(gamma=jax.numpy.zeros(4)))):
-        res = run(p, jax.random.key(0), experiment.controller(cfg))
-        out[name] = ({k: np.asarray(v) for k, v in res.terms._asdict().items()},
-                     {k: np.asarray(v) for k, v in res.traces._asdict().items()})
-    return cfg, inf, out
+    sets = {"hand-set": space.load("configs/params/diagonal.json"),
+            "untrained": space.from_unit(jax.numpy.full(space.size, 0.5)),
+            "stiff": stiff, "stiff in phase": stiff._replace(gamma=jax.numpy.zeros(4))}
+    out = {name: sim.one(p) for name, p in sets.items()}
+    return cfg, sim.infant, out
 
 
 def test_knees_step(crawl):
     """Each knee is off the floor for at least 70 % of its nominal swing, at least 15 mm up, lands
     ahead of where it lifted and slides at most 20 % of the stride while it supports."""
     cfg, inf, out = crawl
-    table = steps.knee_steps(inf.model, out["hand-set"][1], cfg.gait.swing_duration, cfg.body.contact_radius,
-                             skip=2.0)
-    for knee, v in zip(("left", "right"), table):
-        assert len(v["air"]) >= 6, knee
-        assert v["air"].min() >= 0.7, knee
-        assert v["clearance"].min() >= 15.0, knee
-        assert v["ahead"].min() > 0.0, knee
-        assert v["slip"].max() <= 20.0, knee
-        assert v["flights_per_cycle"] == pytest.approx(1.0), knee  # no bounce, no double touch-down
+    knees = steps.Knees(inf.model, cfg.gait.swing_duration, cfg.body.contact_radius)
+    s = gait.summarize(out["hand-set"][1], cfg.analysis, knees=knees)  # strides after the 2 s transient
+    for knee in steps.KNEES:
+        assert s["knee_strides"][knee] >= 6, knee
+        assert s["knee_air_per_swing"][knee]["min"] >= 0.7, knee
+        assert s["knee_clearance_mm"][knee]["min"] >= 15.0, knee
+        assert s["knee_ahead_mm"][knee]["min"] > 0.0, knee
+        assert s["knee_slip_percent"][knee]["max"] <= 20.0, knee
+        assert s["knee_flights_per_cycle"][knee] == pytest.approx(1.0), knee  # no bounce, no double touch-down
+    assert s["reasons"]["knee_air_per_swing"] == {}
 
 
 def test_hand_set_crawl_is_a_trot_with_a_roll_limit_cycle(crawl):
-    terms, tr = crawl[2]["hand-set"]
-    s = gait.summarize(tr, fell=bool(terms["fell"]))
+    cfg, _, out = crawl
+    terms, tr = out["hand-set"]
+    s = gait.summarize(tr, cfg.analysis, fell=bool(terms["fell"]))
     assert not terms["fell"]
     assert s["gait"] == "trot" and s["diagonal_in_phase"], s["reasons"]["gait"]
-    assert 40.0 <= s["diagonality"] <= 60.0
-    for limb in gait.LIMBS:
+    assert 40.0 <= s["diagonality_percent"] <= 60.0
+    for limb in LIMBS:
         assert 0.5 <= s["duty_factor"][limb] <= 0.9, limb
         assert s["stride_period_cv"][limb] < 0.1, limb
     assert s["limit_cycle"] == "limit cycle", s["reasons"]["limit_cycle"]
@@ -62,18 +62,18 @@ def test_hand_set_crawl_goes_forward_and_the_untrained_start_falls(crawl):
     terms, tr = out["untrained"]
     assert terms["fell"] and terms["fall_time"] < SECONDS
     # Not told that it fell, the analysis still finds no cycle in the body lying on the floor.
-    assert gait.summarize(tr, fell=False)["limit_cycle"] == "no cycle"
+    assert gait.summarize(tr, crawl[0].analysis, fell=False)["limit_cycle"] == "no cycle"
 
 
 def test_study_criteria_tell_the_crawl_from_the_fall(crawl):
-    from mjx_infant.analysis import study
+    from mjx_infant.analysis import evaluation
 
     cfg, inf, out = crawl
     mass = float(inf.model.body_subtreemass[1])
-    crawls = study.measure(*out["hand-set"], cfg, mass)
+    crawls = evaluation.measure(*out["hand-set"], cfg.analysis, mass)
     assert crawls["crawls"] and crawls["gait"] == "trot" and crawls["limit_cycle"] == "limit cycle"
-    assert 0 < crawls["cost_of_transport"] < 100 and crawls["speed"] > 0.1
-    falls = study.measure(*out["untrained"], cfg, mass)
+    assert 0 < crawls["cost_of_transport"] < 100 and crawls["speed_m_per_s"] > 0.1
+    falls = evaluation.measure(*out["untrained"], cfg.analysis, mass)
     assert not falls["crawls"] and falls["fell"] and falls["limit_cycle"] == "no cycle"
 
 

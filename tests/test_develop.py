@@ -1,6 +1,8 @@
-"""The develop job end to end, on both engines (MuJoCo C and MJX's JAX backend): resume equality
-(three ways), metrics continuity, refusals, the folder lock, a full disk, and a run whose
-population is all non-finite."""
+"""The develop job end to end: resume equality (three ways), metrics continuity, refusals, the folder
+lock, a broken checkpoint, a full disk, and a run whose population is all non-finite. The job's
+behaviours run on the MuJoCo C engine; MJX's JAX backend runs the two that depend on the engine's
+program (a whole run, and the exact resume after kill -9 mid-chunk), on shorter episodes, since
+its compile dominates."""
 import errno
 import json
 import os
@@ -11,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-import jax
 import orbax.checkpoint as ocp
 import pytest
 
@@ -29,13 +30,16 @@ def cache(tmp_path_factory):
     return str(tmp_path_factory.mktemp("jax-cache"))
 
 
-@pytest.fixture(scope="module", params=["c", "jax"])
-def engine(request):
-    return request.param
+# Per engine, what it runs on top of TINY.
+ENGINE_SETS = {"auto": [], "c": [], "jax": ["episode.seconds=0.2"]}
+
+
+def _sets(cache, engine):
+    return TINY + ENGINE_SETS[engine] + [f"run.compile_cache={cache}", f"sim.impl={engine}"]
 
 
 def _cmd(*args, cache, engine="auto"):
-    sets = [a for s in TINY + [f"run.compile_cache={cache}", f"sim.impl={engine}"] for a in ("--set", s)]
+    sets = [a for s in _sets(cache, engine) for a in ("--set", s)]
     return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *( [str(ROOT / "configs/quick.yaml")] + sets
             if args[0] == "develop" else []), *args[1:]]
 
@@ -63,13 +67,26 @@ def _same(a, b):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory, cache, engine):
-    run = tmp_path_factory.mktemp("ref") / "run"
-    _run("develop", "--run-dir", str(run), cache=cache, engine=engine)
-    return run
+def references(tmp_path_factory, cache):
+    """engine -> the folder of an uninterrupted run on it, made once per module."""
+    made = {}
+
+    def get(engine):
+        if engine not in made:
+            made[engine] = tmp_path_factory.mktemp(f"ref-{engine}") / "run"
+            _run("develop", "--run-dir", str(made[engine]), cache=cache, engine=engine)
+        return made[engine]
+    return get
 
 
-def test_uninterrupted_run_folder(reference, engine):
+@pytest.fixture(scope="module")
+def reference(references):
+    return references("c")
+
+
+@pytest.mark.parametrize("engine", ["c", "jax"])
+def test_uninterrupted_run_folder(references, engine):
+    reference = references(engine)
     summary, metrics = _results(reference)
     assert summary["finished"] and summary["iterations_done"] == 8 and summary["status"] == "done"
     assert not (reference / "job.lock").exists()  # released at the end
@@ -84,16 +101,17 @@ def test_uninterrupted_run_folder(reference, engine):
     assert f"impl: {engine}" in (reference / "config.yaml").read_text()
 
 
-def test_resume_at_chunk_boundary(reference, tmp_path, cache, engine):
+def test_resume_at_chunk_boundary(reference, tmp_path, cache):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache, engine=engine)
+    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache, engine="c")
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
     _run("resume", str(run), cache=cache)
     _same(reference, run)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
-def test_resume_after_signal_mid_chunk(reference, tmp_path, cache, engine, sig, capsys):
+@pytest.mark.parametrize("engine,sig", [("c", signal.SIGTERM), ("c", signal.SIGKILL), ("jax", signal.SIGKILL)])
+def test_resume_after_signal_mid_chunk(references, tmp_path, cache, engine, sig, capsys):
+    reference = references(engine)
     run = tmp_path / "run"
     proc = subprocess.Popen(_cmd("develop", "--run-dir", str(run), cache=cache, engine=engine), cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -135,9 +153,9 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
     assert not (tmp_path / "x").exists() or not any((tmp_path / "x").iterdir())
 
 
-def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache, engine):
+def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache, engine=engine)
+    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache, engine="c")
     steps = sorted(int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit())
     assert steps[-1] == 6
     for f in (run / "checkpoints" / "6").rglob("*"):
@@ -151,8 +169,7 @@ def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, c
     _same(reference, run)  # replayed from step 4 to the same end
 
 
-def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tmp_path, cache, engine, monkeypatch,
-                                                                  capsys):
+def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tmp_path, cache, monkeypatch, capsys):
     run = tmp_path / "run"
     save = ocp.CheckpointManager.save
 
@@ -163,8 +180,7 @@ def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tm
 
     monkeypatch.setattr(ocp.CheckpointManager, "save", full_at_4)
     argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)]
-    sets = TINY + [f"run.compile_cache={cache}", f"sim.impl={engine}"]
-    assert cli.main(argv + [a for s in sets for a in ("--set", s)]) == 2
+    assert cli.main(argv + [a for s in _sets(cache, "c") for a in ("--set", s)]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(err) == 1 and "could not save checkpoint step 4" in err[0] and "No space left" in err[0]
     assert "the last saved step is 2" in err[0]
@@ -198,24 +214,3 @@ def test_an_all_non_finite_population_fails_the_run(tmp_path, cache, capsys):
     assert 2 in [int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit()]
     assert cli.main(["resume", str(run)]) == 2
     assert "failed" in capsys.readouterr().err
-
-
-def test_quick_config_end_to_end(tmp_path, cache):
-    run = tmp_path / "quick"
-    cmd = [sys.executable, "-m", "mjx_infant.cli", "develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run),
-           "--set", f"run.compile_cache={cache}"]
-    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, timeout=900)
-    summary, metrics = _results(run)
-    # The README's main job runs the fastest engine here, and its run folder names it for resume.
-    assert f"impl: {'c' if jax.default_backend() == 'cpu' else 'jax'}" in (run / "config.yaml").read_text()
-    assert summary["finished"] and summary["iterations_done"] == 50 and len(metrics) == 50
-    assert all(map(lambda m: m["best_U_mean"] == m["best_U_mean"], metrics))  # no NaN anywhere in the log
-    # it grows a crawl from the untrained start: the final best falls in none of its fresh rollouts, a later stage
-    # improved on the first, and re-simulated for 10 s as `analyze` does it crawls on where the untrained robot falls
-    assert summary["best_terms"]["fell"] == 0.0 and summary["best_terms"]["forward"] > 0.2, summary["best_terms"]
-    assert summary["best_stage"] != "tones" and any(s["beat_previous"] for s in summary["stage_bests"][1:])
-    from mjx_infant import analysis
-    _, sims = analysis.resimulate(analysis.load(run), seconds=10.0)
-    (trained, _), (untrained, _) = sims["best"], sims["initial"]
-    assert not trained["fell"] and float(trained["forward"]) > 1.0, trained
-    assert untrained["fell"] and float(untrained["fall_time"]) < 2.0

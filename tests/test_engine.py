@@ -8,14 +8,14 @@ from test_mjx import c_normal_forces
 
 import mjx_infant
 from mjx_infant import experiment
-from mjx_infant.model import engine, touch
+from mjx_infant.model import physics, touch
 from mjx_infant.model.infant import settle
 
 
 def test_c_engine_steps_exactly_as_a_mujoco_c_loop():
     inf = mjx_infant.build(experiment.load(None, ["sim.impl=c"]))
     sub = 5
-    eng = engine.make(inf, sub)
+    eng = physics.make(inf, sub)
     m, idx = inf.model, inf.idx
     rng = np.random.default_rng(0)
     noise = 0.3 * rng.standard_normal((3, len(idx.dof))).astype(np.float32)
@@ -56,7 +56,7 @@ def test_c_engine_steps_exactly_as_a_mujoco_c_loop():
 
 def test_frozen_state_is_kept_exactly():
     inf = mjx_infant.build(experiment.load(None, ["sim.impl=c"]))
-    eng = engine.make(inf, 2)
+    eng = physics.make(inf, 2)
     s0 = eng.init(jnp.zeros(len(inf.idx.dof)))
     s1, *_ = eng.substeps(s0, jnp.asarray(inf.qpos0[inf.idx.qpos], jnp.float32), jnp.ones(28), jnp.ones(28) * 0.1,
                           jnp.zeros(28))

@@ -18,7 +18,7 @@ from mjx_infant.jobs.runfolder import RunFolder
 from mjx_infant.optim import anneal, es, objective, schedule, shard
 
 ROOT = Path(__file__).parents[1]
-MODES = tuple(es.MODES)
+MODES = tuple(es.ALGORITHMS)
 N, P = 36, 8
 PARAMS = anneal.Annealer.default_params()._replace(sigma0=jnp.float32(0.08))
 # 4 members, 0.3 s episodes, two stages of 2 iterations, a chunk (and a checkpoint) every 2. Primitive
@@ -47,9 +47,9 @@ def _run(strategy, generations, mask):
 
 
 def test_cma_es_descends_a_sphere_in_the_box():
-    state, xs = _run(es.Strategy("cma_es", P, N), 40, None)
+    state, xs = _run(es.EvolutionStrategy("cma_es", P, N), 40, None)
     start = float(_sphere(jnp.full(N, 0.5)))
-    assert float(es.Strategy.best(state)[1]) < 0.5 * start
+    assert float(es.EvolutionStrategy.best(state)[1]) < 0.5 * start
     assert float(_sphere(state.es.mean)) < 0.5 * start  # the distribution moved, not one lucky sample
     assert bool(jnp.all((xs >= 0.0) & (xs <= 1.0)))
 
@@ -57,7 +57,7 @@ def test_cma_es_descends_a_sphere_in_the_box():
 @pytest.mark.parametrize("mode", MODES)
 def test_masked_coordinates_stay_at_their_start_bit_for_bit(mode):
     mask = (jnp.arange(N) % 3 == 0).astype(jnp.float32)
-    state, xs = _run(es.Strategy(mode, P, N), 12, mask)
+    state, xs = _run(es.EvolutionStrategy(mode, P, N), 12, mask)
     frozen = mask == 0
     assert bool(jnp.all(xs[:, :, frozen] == 0.5)) and bool(jnp.all(state.best_x[:, frozen] == 0.5))
     assert bool(jnp.all(state.es.mean[frozen] == 0.5))
@@ -68,7 +68,7 @@ def test_cma_es_keeps_its_step_size_while_most_coordinates_wait():
     """9 of 36 coordinates tuned for 60 generations (a stage that tunes one group): sigma stays of
     the order of sigma0. Told the evaluated points (frozen coordinates pinned at the mean), CMA-ES's
     path-length control sees 9 moving coordinates where it expects 36 and sigma falls to ~0.0012."""
-    strategy = es.Strategy("cma_es", P, N)
+    strategy = es.EvolutionStrategy("cma_es", P, N)
     mask = (jnp.arange(N) < 9).astype(jnp.float32)
 
     def sigma_after(key):
@@ -78,7 +78,7 @@ def test_cma_es_keeps_its_step_size_while_most_coordinates_wait():
             state, x = strategy.ask(state, PARAMS, mask)
             return strategy.tell(state, x, _sphere(x), PARAMS), None
 
-        return es.Strategy.step_size(jax.lax.scan(step, state, None, length=60)[0])
+        return es.EvolutionStrategy.step_size(jax.lax.scan(step, state, None, length=60)[0])
 
     sigmas = jax.jit(jax.vmap(sigma_after))(jax.random.split(jax.random.key(1), 4))
     assert float(jnp.median(sigmas)) > 0.2 * float(PARAMS.sigma0)
@@ -87,7 +87,7 @@ def test_cma_es_keeps_its_step_size_while_most_coordinates_wait():
 @pytest.mark.parametrize("mode", MODES)
 def test_a_generation_keeps_the_state_types(mode):
     """tell returns the types init gave (weak types included), so the develop chunk compiles once."""
-    strategy = es.Strategy(mode, P, N)
+    strategy = es.EvolutionStrategy(mode, P, N)
 
     def generation(state):
         state, x = strategy.ask(state, PARAMS, None)
@@ -102,10 +102,10 @@ def test_a_generation_keeps_the_state_types(mode):
 
 def test_an_es_state_shards_only_its_per_member_fields():
     """With as many dimensions as members, the mean (n,) and covariance (n, n) stay whole."""
-    strategy = es.Strategy("cma_es", N, N)
+    strategy = es.EvolutionStrategy("cma_es", N, N)
     state = jax.eval_shape(lambda: strategy.init(jax.random.key(0), jnp.full(N, 0.5), 1.0, PARAMS,
                                                  aux0={"t": jnp.zeros(N)}))
-    sh = shard.shardings(state, N, shard.mesh(N, jax.devices()[:1]), es.PER_MEMBER)
+    sh = shard.shardings(state, N, shard.mesh(N, jax.devices()[:1]), es.EvolutionStrategy.per_member)
     split = jax.sharding.PartitionSpec("pop")
     assert sh.best_x.spec == split and sh.best_f.spec == split and sh.aux["t"].spec == split
     assert sh.es.mean.spec == jax.sharding.PartitionSpec() and sh.es.C.spec == jax.sharding.PartitionSpec()
@@ -127,7 +127,7 @@ def test_a_missing_evosax_names_the_install_extra_before_any_run_folder(monkeypa
     assert 'anneal.mode=snes needs evosax: pip install -e ".[evosax]"' in capsys.readouterr().err
     assert not run.exists()
     with pytest.raises(UsageError, match=r"pip install"):  # and the adapter itself, however it is reached
-        es.Strategy("snes", 4, 3).init(jax.random.key(0), jnp.full(3, 0.5), 0.0, PARAMS)
+        es.EvolutionStrategy("snes", 4, 3).init(jax.random.key(0), jnp.full(3, 0.5), 0.0, PARAMS)
 
 
 def _develop(run, mode, cache, *extra):

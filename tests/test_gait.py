@@ -1,16 +1,30 @@
-"""Gait measures (mjx_infant.analysis.gait) on synthetic traces with known timing. Pure NumPy, fast.
+"""Gait measures (mjx_infant.analysis: contacts, phases, roll, motion, and `gait.summarize` of them
+all) on synthetic traces with known timing. Pure NumPy, fast.
 
 Every trace here is built from a known answer: touch-downs from per-limb phase offsets, a duty
 factor and a period; roll = A sin(pacemaker phase + a known perturbation) with its derivative as
 roll_rate; the pacemaker phase 2 pi t / period mod 2 pi; the base moving forward at a known speed.
 """
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from mjx_infant.analysis import gait
+from mjx_infant import config
+from mjx_infant.analysis import contacts, gait, motion, phases, roll
+from mjx_infant.experiment import AnalysisConfig
+from mjx_infant.model.body import LIMBS
 
 DT = 0.01
 TWO_PI = 2 * np.pi
+A = AnalysisConfig()  # the analysis defaults
+RAW = config.replace(A, min_stance=0.0, min_swing=0.0)  # no debouncing
+
+
+def clean(t, c, cfg=A):
+    """(time, contact) as the metrics see them: debounced, the transient dropped."""
+    return contacts.clean_contact(t, c, cfg.min_stance, cfg.min_swing, cfg.transient)
 
 # offsets in LIMBS order (left_arm, right_arm, left_leg, right_leg), in cycles
 TROT = (0.0, 0.5, 0.5, 0.0)         # LA with RL, RA with LL: diagonal couplets, D = 50
@@ -95,25 +109,27 @@ def circ_err(a, b):
 def nan_without_reason(summary):
     """Paths of the NaNs in a `summarize` dict that have no reason string."""
     reasons, missing = summary["reasons"], []
-    for key in ("duty_factor", "stride_period", "stride_period_cv"):
+    for key in ("duty_factor", "stride_period_s", "stride_period_cv"):
         for limb, v in summary[key].items():
             if np.isnan(v) and not isinstance(reasons[key].get(limb), str):
                 missing.append(f"{key}[{limb}]")
-    for i, a in enumerate(gait.LIMBS):
-        for j, b in enumerate(gait.LIMBS):
+    for i, a in enumerate(LIMBS):
+        for j, b in enumerate(LIMBS):
             if np.isnan(summary["phase"][i, j]) and not isinstance(
                     reasons["phase"].get(a, {}).get(b), str):
                 missing.append(f"phase[{a}][{b}]")
-    for key in ("diagonality", "speed", "relative_spread", "return_multiplier", "roll_amplitude"):
+    for key in ("diagonality_percent", "speed_m_per_s", "roll_return_spread", "roll_return_multiplier",
+                "roll_amplitude_rad"):
         if np.isnan(summary[key]) and not isinstance(reasons[key], str):
             missing.append(key)
     return missing
 
 
 SUMMARY_KEYS = {
-    "window", "strides", "duty_factor", "stride_period", "stride_period_cv", "phase",
-    "phase_coherence", "diagonality", "gait", "diagonal_in_phase", "speed", "section_points",
-    "relative_spread", "return_multiplier", "roll_amplitude", "limit_cycle", "reasons",
+    "window_s", "strides", "duty_factor", "stride_period_s", "stride_period_cv", "phase",
+    "phase_coherence", "diagonality_percent", "gait", "diagonal_in_phase", "speed_m_per_s",
+    "section_points", "roll_amplitude_rad", "roll_return_spread", "roll_return_multiplier",
+    "limit_cycle", "reasons",
 }
 
 
@@ -122,13 +138,14 @@ SUMMARY_KEYS = {
 # --------------------------------------------------------------------------------------------
 
 def test_limb_order():
-    assert gait.LIMBS == ("left_arm", "right_arm", "left_leg", "right_leg")
+    assert LIMBS == ("left_arm", "right_arm", "left_leg", "right_leg")
+    assert (phases.LA, phases.RA, phases.LL, phases.RL) == (0, 1, 2, 3)
 
 
 def test_events_midpoint_times():
     t = np.arange(8) * 0.1
     c = np.array([1, 0, 0, 1, 1, 0, 1, 1], bool)  # in contact at t=0: not a touch-down
-    (td, lo), = gait.events(t, c)
+    (td, lo), = contacts.events(t, c)
     np.testing.assert_allclose(td, [0.25, 0.55])
     np.testing.assert_allclose(lo, [0.05, 0.45])
 
@@ -145,31 +162,30 @@ def test_debounce_fills_bounces_then_drops_grazes():
     # the isolated 10 ms contact is dropped, a 30 ms contact is kept; a 10 ms gap is filled (2 + 1
     # + 2 samples: 50 ms of contact, kept); the 20 ms contact cut by the end of the trace is
     # dropped; the gap before the first contact is kept (it is not between two contacts)
-    got = gait.debounce(t, c, 0.03, 0.03)[:, 0]
+    got = contacts.debounce(t, c, 0.03, 0.03)[:, 0]
     np.testing.assert_array_equal(got.astype(int), want.astype(int))
-    np.testing.assert_array_equal(gait.debounce(t, c, 0.0, 0.0)[:, 0], c)  # off: unchanged
-    assert np.array_equal(gait.debounce(t, got, 0.03, 0.03)[:, 0], got)  # idempotent
+    np.testing.assert_array_equal(contacts.debounce(t, c, 0.0, 0.0)[:, 0], c)  # off: unchanged
+    assert np.array_equal(contacts.debounce(t, got, 0.03, 0.03)[:, 0], got)  # idempotent
 
 
 def test_bouncing_contact_gives_clean_measures():
     tr = crawl(TROT, period=1.0, duty=0.75, seconds=14.0)
-    t, clean = tr["time"], tr["tip_contact"]
-    dirty = bouncy(clean)
-    n_clean = sum(td.size for td, _ in gait.events(t, clean))
-    assert sum(td.size for td, _ in gait.events(t, dirty)) > 2.5 * n_clean  # bounce + graze
-    for name, f, tol in (("duty", gait.duty_factor, 0.02), ("cv", gait.stride_period_cv, 0.02)):
-        np.testing.assert_allclose(f(t, dirty), f(t, clean), atol=tol, err_msg=name)
-    np.testing.assert_allclose(gait.stride_period(t, dirty), gait.stride_period(t, clean),
+    t, steady = tr["time"], tr["tip_contact"]
+    dirty = bouncy(steady)
+    n_clean = sum(td.size for td, _ in contacts.events(t, steady))
+    assert sum(td.size for td, _ in contacts.events(t, dirty)) > 2.5 * n_clean  # bounce + graze
+    for name, f, tol in (("duty", contacts.duty_factor, 0.02), ("cv", contacts.stride_period_cv, 0.02)):
+        np.testing.assert_allclose(f(*clean(t, dirty)), f(*clean(t, steady)), atol=tol, err_msg=name)
+    np.testing.assert_allclose(contacts.stride_period(*clean(t, dirty)), contacts.stride_period(*clean(t, steady)),
                                rtol=0.01)
-    np.testing.assert_allclose(gait.stride_period(t, clean), 1.0, rtol=0.01)
-    np.testing.assert_allclose(gait.duty_factor(t, clean), 0.75, atol=0.02)
+    np.testing.assert_allclose(contacts.stride_period(*clean(t, steady)), 1.0, rtol=0.01)
+    np.testing.assert_allclose(contacts.duty_factor(*clean(t, steady)), 0.75, atol=0.02)
     # without debouncing the same trace has three touch-downs a stride: the measures break
-    raw = {"min_stance": 0.0, "min_swing": 0.0}
-    assert np.all(gait.stride_period_cv(t, dirty, **raw) > 0.5)
-    assert np.all(gait.stride_period(t, dirty, **raw) < 0.4)
+    assert np.all(contacts.stride_period_cv(*clean(t, dirty, RAW)) > 0.5)
+    assert np.all(contacts.stride_period(*clean(t, dirty, RAW)) < 0.4)
     s_dirty = gait.summarize({**tr, "tip_contact": dirty})
     assert s_dirty["gait"] == "trot" and s_dirty["diagonal_in_phase"]
-    assert gait.summarize({**tr, "tip_contact": dirty}, **raw)["gait"] == "irregular"
+    assert gait.summarize({**tr, "tip_contact": dirty}, RAW)["gait"] == "irregular"
 
 
 def test_transient_is_dropped():
@@ -179,25 +195,25 @@ def test_transient_is_dropped():
     start = t < 2.0
     tr["tip_contact"][start] = contact_pattern(t[start], PACE, period=0.6, duty=0.6)
     s = gait.summarize(tr)  # default transient 2.0 s
-    assert s["window"][0] == pytest.approx(2.0)
+    assert s["window_s"][0] == pytest.approx(2.0)
     assert s["gait"] == "trot"
-    for limb in gait.LIMBS:
-        assert s["stride_period"][limb] == pytest.approx(1.0, rel=0.01)
+    for limb in LIMBS:
+        assert s["stride_period_s"][limb] == pytest.approx(1.0, rel=0.01)
         assert s["stride_period_cv"][limb] < 0.02
-    kept = gait.summarize(tr, transient=0.0)
+    kept = gait.summarize(tr, config.replace(A, transient=0.0))
     assert max(kept["stride_period_cv"].values()) > 0.1  # the start's strides are counted
 
 
 def test_duty_factor_whole_strides_and_nan():
     t = np.arange(round(7.3 / DT)) * DT  # ends mid-stride: partial strides are excluded
     c = contact_pattern(t, TROT, duty=0.4)
-    np.testing.assert_allclose(gait.duty_factor(t, c), 0.4, atol=0.02)
+    np.testing.assert_allclose(contacts.duty_factor(*clean(t, c)), 0.4, atol=0.02)
     c2 = c.copy()
     c2[:, 1] = False
     c2[300:320, 1] = True  # one touch-down only
-    d = gait.duty_factor(t, c2)
+    d = contacts.duty_factor(*clean(t, c2))
     assert np.isnan(d[1]) and not np.isnan(d[[0, 2, 3]]).any()
-    assert np.isnan(gait.stride_period_cv(t, c2)[1]) and np.isnan(gait.stride_period(t, c2)[1])
+    assert np.isnan(contacts.stride_period_cv(*clean(t, c2))[1]) and np.isnan(contacts.stride_period(*clean(t, c2))[1])
     s = gait.summarize({"time": t, "tip_contact": c2, "roll": 0 * t, "roll_rate": 0 * t,
                         "phase_pace": np.mod(TWO_PI * t, TWO_PI), "base": np.zeros((t.size, 3))})
     assert "fewer than 2 touch-downs" in s["reasons"]["duty_factor"]["right_arm"]
@@ -211,11 +227,11 @@ def test_jittered_period_cv():
     rng = np.random.default_rng(0)
     periods = rng.normal(1.0, 0.1, size=300)
     t, c = from_periods(periods, TROT)
-    cv = gait.stride_period_cv(t, c, transient=0.0)
+    cv = contacts.stride_period_cv(*clean(t, c, config.replace(A, transient=0.0)))
     drawn = np.std(periods, ddof=1) / np.mean(periods)
     assert np.all(np.abs(cv - drawn) < 0.005)  # only the 0.01 s sampling separates them
-    np.testing.assert_allclose(gait.duty_factor(t, c), 0.75, atol=0.02)
-    assert gait.gait_name(gait.phase_matrix(t, c)) == "trot"
+    np.testing.assert_allclose(contacts.duty_factor(*clean(t, c)), 0.75, atol=0.02)
+    assert phases.gait_name(phases.phase_matrix(*clean(t, c)), A.phase_tol) == "trot"
 
 
 # --------------------------------------------------------------------------------------------
@@ -224,15 +240,15 @@ def test_jittered_period_cv():
 
 def test_phase_matrix_trot():
     tr = crawl(TROT)
-    t, c = tr["time"], tr["tip_contact"]
-    ph = gait.phase_matrix(t, c)
+    t, c = clean(tr["time"], tr["tip_contact"])
+    ph = phases.phase_matrix(t, c)
     assert np.all(circ_err(ph, known_lags(TROT)) < 0.02)
     assert np.all((ph >= 0) & (ph < 1))
-    assert np.all(gait.phase_coherence(t, c) > 0.99)
-    np.testing.assert_allclose(circ_err(gait.phase_offsets(t, c, reference=2), known_lags(TROT)[2]),
+    assert np.all(phases.phase_coherence(t, c) > 0.99)
+    np.testing.assert_allclose(circ_err(phases.phase_offsets(t, c, reference=2), known_lags(TROT)[2]),
                                0.0, atol=0.02)
     # normalising by one limb's strides gives the same lags when all share one period
-    assert np.all(circ_err(gait.phase_matrix(t, c, reference=0), known_lags(TROT)) < 0.02)
+    assert np.all(circ_err(phases.phase_matrix(t, c, reference=0), known_lags(TROT)) < 0.02)
 
 
 @pytest.mark.parametrize("offsets, name, d, diag", [
@@ -248,11 +264,11 @@ def test_named_gaits(offsets, name, d, diag, period, duty):
     s = gait.summarize(crawl(offsets, period=period, duty=duty, seconds=14.0))
     assert np.all(circ_err(s["phase"], known_lags(offsets)) < 0.02)
     assert s["gait"] == name and s["reasons"]["gait"] is None
-    assert circ_err(s["diagonality"] / 100.0, d / 100.0) < 0.03  # D within 3 points
+    assert circ_err(s["diagonality_percent"] / 100.0, d / 100.0) < 0.03  # D within 3 points
     assert s["diagonal_in_phase"] is diag
-    for limb in gait.LIMBS:
+    for limb in LIMBS:
         assert s["duty_factor"][limb] == pytest.approx(duty, abs=0.02)
-        assert s["stride_period"][limb] == pytest.approx(period, rel=0.01)
+        assert s["stride_period_s"][limb] == pytest.approx(period, rel=0.01)
 
 
 @pytest.mark.parametrize("d", [15.0, 35.0, 62.0, 85.0])
@@ -261,7 +277,7 @@ def test_walks_between_the_couplets(d):
     x = d / 100.0
     offsets = (x, 0.5 + x, 0.0, 0.5)  # LL 0, LA x, RL 0.5, RA 0.5 + x
     s = gait.summarize(crawl(offsets, period=0.93, duty=0.7))
-    assert abs(s["diagonality"] - d) < 3.0
+    assert abs(s["diagonality_percent"] - d) < 3.0
     assert s["gait"] == ("lateral-sequence walk" if d < 50 else "diagonal-sequence walk")
     assert not s["diagonal_in_phase"]
 
@@ -271,8 +287,8 @@ def test_irregular_phases():
     s = gait.summarize(tr)
     assert s["gait"] == "irregular" and "left-right" in s["reasons"]["gait"]
     nan = np.full((4, 4), np.nan)
-    assert gait.gait_name(nan) == "irregular" and not gait.diagonal_in_phase(nan)
-    assert np.isnan(gait.diagonality(nan))
+    assert phases.gait_name(nan, A.phase_tol) == "irregular" and not phases.diagonal_in_phase(nan, A.phase_tol)
+    assert np.isnan(phases.diagonality(nan))
 
 
 def test_irregular_without_consistent_phase():
@@ -282,7 +298,7 @@ def test_irregular_without_consistent_phase():
     tr["tip_contact"][:, 3] = contact_pattern(t, (0.0,), period=1.37)[:, 0]
     s = gait.summarize(tr)
     assert min(s["stride_period_cv"].values()) < 0.02  # every limb is regular on its own
-    assert s["phase_coherence"][0, 3] < gait.MIN_COHERENCE
+    assert s["phase_coherence"][0, 3] < phases.MIN_COHERENCE
     assert s["gait"] == "irregular" and "consistent phase" in s["reasons"]["gait"]
     assert not s["diagonal_in_phase"]
 
@@ -290,13 +306,13 @@ def test_irregular_without_consistent_phase():
 def test_irregular_from_stride_cv_and_too_few_strides():
     rng = np.random.default_rng(1)
     t, c = from_periods(np.clip(rng.normal(1.0, 0.4, size=30), 0.3, None), TROT)
-    ph = gait.phase_matrix(t, c)
-    cv = gait.stride_period_cv(t, c)
-    assert np.all(cv > gait.MAX_STRIDE_CV)
-    assert gait.gait_name(ph, stride_cv=cv) == "irregular"
+    ph = phases.phase_matrix(*clean(t, c))
+    cv = contacts.stride_period_cv(*clean(t, c))
+    assert np.all(cv > phases.MAX_STRIDE_CV)
+    assert phases.gait_name(ph, A.phase_tol, stride_cv=cv) == "irregular"
     short = gait.summarize(crawl(TROT, seconds=4.6))  # two whole strides after the transient
     assert short["gait"] == "irregular" and "whole strides" in short["reasons"]["gait"]
-    assert gait.diagonal_in_phase(short["phase"])  # the two strides are a perfect trot, but
+    assert phases.diagonal_in_phase(short["phase"], A.phase_tol)  # the two strides are a perfect trot, but
     assert short["diagonal_in_phase"] is False  # too few to claim it
     assert "whole strides" in short["reasons"]["diagonal_in_phase"]
 
@@ -314,8 +330,8 @@ def test_jittered_trot_has_no_consistent_phase():
     tr = {**crawl(TROT, seconds=80.0), "tip_contact": c}
     s = gait.summarize(tr)
     assert np.all(circ_err(s["phase"], known_lags(TROT)) < 0.06)  # (nearest partner: unbiased)
-    assert gait.diagonal_in_phase(s["phase"])  # the means alone would say "diagonal couplets"
-    assert s["phase_coherence"][0, 3] < gait.MIN_COHERENCE
+    assert phases.diagonal_in_phase(s["phase"], A.phase_tol)  # the means alone would say "diagonal couplets"
+    assert s["phase_coherence"][0, 3] < phases.MIN_COHERENCE
     assert s["gait"] == "irregular"
     assert s["diagonal_in_phase"] is False
     assert "consistent phase" in s["reasons"]["diagonal_in_phase"]
@@ -331,17 +347,16 @@ def test_section_once_per_pacemaker_cycle():
     period, seconds = 0.83, 15.0
     tr = crawl(TROT, period=period, seconds=seconds)
     t = tr["time"]
-    roll = 0.05 * np.sin(4 * TWO_PI * t / period)
-    up = np.sum((roll[:-1] < 0) & (roll[1:] >= 0))
+    r = 0.05 * np.sin(4 * TWO_PI * t / period)
+    up = np.sum((r[:-1] < 0) & (r[1:] >= 0))
     wraps = np.arange(1, 100) * period  # phase_pace passes 0 at t = k * period
     cycles = np.sum((wraps >= 2.0) & (wraps <= t[-1]))
-    pts = gait.poincare(t, roll, tr["roll_rate"], tr["phase_pace"])
+    pts = roll.poincare(t, r, tr["roll_rate"], tr["phase_pace"], 0.0, A.transient)
     assert abs(pts.shape[0] - cycles) <= 1
     assert up > 3.5 * cycles  # (the zero-crossing section would have taken four times as many)
     # without the transient: every cycle of the whole trace
     all_cycles = np.sum(wraps <= t[-1])
-    assert abs(gait.poincare(t, roll, tr["roll_rate"], tr["phase_pace"], transient=0.0).shape[0]
-               - all_cycles) <= 1
+    assert abs(roll.poincare(t, r, tr["roll_rate"], tr["phase_pace"], 0.0, 0.0).shape[0] - all_cycles) <= 1
 
 
 @pytest.mark.parametrize("section_phase", [np.pi / 2, np.pi, 0.0])
@@ -349,7 +364,7 @@ def test_section_at_the_chosen_phase(section_phase):
     """On roll = A sin(pace), the section at pace = p sits at (A sin p, A w cos p)."""
     a, period = 0.05, 0.9
     tr = crawl(TROT, period=period, amp=a, seconds=12.0)
-    pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], section_phase)
+    pts = roll.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], section_phase, A.transient)
     w = TWO_PI / period
     # linear interpolation over one 0.01 s step: error below A (w dt)^2 / 8
     err = a * (w * DT) ** 2 / 8 * max(1.0, w) + 1e-9
@@ -361,10 +376,10 @@ def test_periodic_roll_is_a_limit_cycle():
     tr = crawl(TROT, period=1.0, amp=0.05, roll_noise=0.002, seconds=15.0)
     s = gait.summarize(tr)
     assert s["limit_cycle"] == "limit cycle" and s["reasons"]["limit_cycle"] is None
-    assert s["relative_spread"] < gait.MAX_SPREAD
-    assert abs(s["return_multiplier"]) < 1
+    assert s["roll_return_spread"] < roll.MAX_SPREAD
+    assert abs(s["roll_return_multiplier"]) < 1
     assert s["section_points"] == pytest.approx(13, abs=1)
-    assert s["speed"] == pytest.approx(0.03)
+    assert s["speed_m_per_s"] == pytest.approx(0.03)
     assert nan_without_reason(s) == []
 
 
@@ -386,7 +401,7 @@ def test_fallen_robot_is_no_cycle(noise):
     assert "stopped" in s["reasons"]["limit_cycle"]
     assert s["section_points"] >= 9  # the section itself is fine: the verdict is the amplitude's
     assert s["gait"] == "irregular"
-    assert np.isnan(s["stride_period"]["left_arm"]) and np.isnan(s["diagonality"])
+    assert np.isnan(s["stride_period_s"]["left_arm"]) and np.isnan(s["diagonality_percent"])
     assert nan_without_reason(s) == []
 
 
@@ -412,7 +427,7 @@ def test_roll_with_random_walk_drift_is_no_cycle(seed):
     s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=drift, roll_noise=0.001, seed=seed))
     assert steady["limit_cycle"] == "limit cycle"
     assert s["limit_cycle"] == "no cycle"
-    assert s["relative_spread"] > gait.MAX_SPREAD > steady["relative_spread"]
+    assert s["roll_return_spread"] > roll.MAX_SPREAD > steady["roll_return_spread"]
 
 
 def test_roll_detuned_from_the_pacemaker_is_no_cycle():
@@ -422,7 +437,7 @@ def test_roll_detuned_from_the_pacemaker_is_no_cycle():
     t = np.arange(round(seconds / DT)) * DT
     s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=0.02 * TWO_PI * t))
     assert s["limit_cycle"] == "no cycle"
-    assert s["relative_spread"] > gait.MAX_SPREAD
+    assert s["roll_return_spread"] > roll.MAX_SPREAD
 
 
 def test_roll_with_random_phase_jumps_is_no_cycle():
@@ -434,7 +449,7 @@ def test_roll_with_random_phase_jumps_is_no_cycle():
     s = gait.summarize(crawl(TROT, seconds=seconds, roll_phase=phase))
     assert jumps[round(2.0 / DT):].sum() >= 8
     assert s["limit_cycle"] == "no cycle"
-    assert s["relative_spread"] > gait.MAX_SPREAD
+    assert s["roll_return_spread"] > roll.MAX_SPREAD
 
 
 def per_cycle_amplitude(lam, dev0, period=1.0, seconds=14.0):
@@ -454,31 +469,31 @@ def per_cycle_amplitude(lam, dev0, period=1.0, seconds=14.0):
 @pytest.mark.parametrize("lam", [0.6, -0.5, 0.85])
 def test_multiplier_of_a_stable_cycle(lam):
     tr = per_cycle_amplitude(lam, dev0=1.0)
-    pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], np.pi / 2)
-    assert gait.return_multiplier(pts) == pytest.approx(lam, abs=0.02)
-    s = gait.summarize(tr, section_phase=np.pi / 2)
-    assert s["return_multiplier"] == pytest.approx(lam, abs=0.02)
+    pts = roll.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], np.pi / 2, A.transient)
+    assert roll.return_multiplier(pts) == pytest.approx(lam, abs=0.02)
+    s = gait.summarize(tr, config.replace(A, section_phase=np.pi / 2))
+    assert s["roll_return_multiplier"] == pytest.approx(lam, abs=0.02)
     assert s["limit_cycle"] == "limit cycle"
 
 
 def test_unstable_cycle_is_no_cycle():
     tr = per_cycle_amplitude(1.25, dev0=0.005)
-    s = gait.summarize(tr, section_phase=np.pi / 2)
-    assert s["return_multiplier"] == pytest.approx(1.25, abs=0.02)
-    assert s["relative_spread"] < gait.MAX_SPREAD  # the spread alone would pass it
+    s = gait.summarize(tr, config.replace(A, section_phase=np.pi / 2))
+    assert s["roll_return_multiplier"] == pytest.approx(1.25, abs=0.02)
+    assert s["roll_return_spread"] < roll.MAX_SPREAD  # the spread alone would pass it
     assert s["limit_cycle"] == "no cycle" and "multiplier" in s["reasons"]["limit_cycle"]
 
 
 def test_return_map_measures():
     pts = np.array([[1.0, 10.0], [2.0, 10.0], [3.0, 10.0]])
-    assert gait.return_spread(pts) == pytest.approx(np.std([1.0, 2.0, 3.0]))
-    assert gait.return_spread(pts, (2.0, 1.0)) == pytest.approx(np.std([1.0, 2.0, 3.0]) / 2)
-    assert gait.return_spread(np.tile([[0.0, 1.0]], (4, 1))) == 0.0
-    assert np.isnan(gait.return_spread(pts, (0.0, 1.0)))
-    assert np.isnan(gait.return_multiplier(pts[:2]))
-    assert np.isnan(gait.return_multiplier(np.tile([[0.5, 1.0]], (5, 1))))  # converged
+    assert roll.return_spread(pts) == pytest.approx(np.std([1.0, 2.0, 3.0]))
+    assert roll.return_spread(pts, (2.0, 1.0)) == pytest.approx(np.std([1.0, 2.0, 3.0]) / 2)
+    assert roll.return_spread(np.tile([[0.0, 1.0]], (4, 1))) == 0.0
+    assert np.isnan(roll.return_spread(pts, (0.0, 1.0)))
+    assert np.isnan(roll.return_multiplier(pts[:2]))
+    assert np.isnan(roll.return_multiplier(np.tile([[0.5, 1.0]], (5, 1))))  # converged
     geometric = np.stack([1 + 0.7 ** np.arange(8), np.zeros(8)], axis=1)
-    assert gait.return_multiplier(geometric) == pytest.approx(0.7)
+    assert roll.return_multiplier(geometric) == pytest.approx(0.7)
 
 
 # --------------------------------------------------------------------------------------------
@@ -491,18 +506,19 @@ def test_speed_cot_fall():
     base[:, 0] = 0.05 * t + 0.3
     base[:, 1] = np.sin(t)  # sideways motion does not count
     base[:, 2] = np.where(t < 6.25, 0.25, 0.05)
-    v = gait.speed(t, base)
+    v = motion.speed(t, base)
     assert v == pytest.approx(0.05)
-    assert gait.body_lengths_per_second(v, 0.5) == pytest.approx(0.1)
-    assert gait.cost_of_transport(98.1, 10.0, 2.0) == pytest.approx(0.5)
-    assert gait.cost_of_transport(1.0, 10.0, 0.0) == np.inf
-    assert gait.cost_of_transport(1.0, 10.0, -1.0) == np.inf
-    np.testing.assert_allclose(gait.cost_of_transport(9.81, 1.0, np.array([1.0, 0.0, 2.0])),
+    assert motion.window_speed(t, base, 2.0) == pytest.approx(0.05)
+    assert motion.body_lengths_per_second(v, 0.5) == pytest.approx(0.1)
+    assert motion.cost_of_transport(98.1, 10.0, 2.0) == pytest.approx(0.5)
+    assert motion.cost_of_transport(1.0, 10.0, 0.0) == np.inf
+    assert motion.cost_of_transport(1.0, 10.0, -1.0) == np.inf
+    np.testing.assert_allclose(motion.cost_of_transport(9.81, 1.0, np.array([1.0, 0.0, 2.0])),
                                [1.0, np.inf, 0.5])
-    assert gait.first_fall(t, base[:, 2], 0.1) == pytest.approx(6.3)
-    assert gait.first_fall(t, base[:, 2], 0.01) is None
-    assert gait.fall_time(t, base[:, 2] < 0.1) == pytest.approx(6.3)
-    assert gait.fall_time(t, np.zeros(101, bool)) is None
+    assert motion.first_fall(t, base[:, 2], 0.1) == pytest.approx(6.3)
+    assert motion.first_fall(t, base[:, 2], 0.01) is None
+    assert motion.fall_time(t, base[:, 2] < 0.1) == pytest.approx(6.3)
+    assert motion.fall_time(t, np.zeros(101, bool)) is None
 
 
 class Attrs:
@@ -518,23 +534,53 @@ def test_summarize_inputs_and_keys(tmp_path):
         outs = [gait.summarize(tr), gait.summarize(Attrs(tr)), gait.summarize(npz)]
     for s in outs:
         assert set(s) == SUMMARY_KEYS
-        assert set(s["reasons"]) >= {"duty_factor", "stride_period", "stride_period_cv", "phase",
-                                     "diagonality", "gait", "speed", "relative_spread",
-                                     "return_multiplier", "limit_cycle"}
-        for key in ("strides", "duty_factor", "stride_period", "stride_period_cv"):
-            assert tuple(s[key]) == gait.LIMBS
+        assert set(s["reasons"]) >= {"duty_factor", "stride_period_s", "stride_period_cv", "phase",
+                                     "diagonality_percent", "gait", "speed_m_per_s", "roll_return_spread",
+                                     "roll_return_multiplier", "limit_cycle"}
+        for key in ("strides", "duty_factor", "stride_period_s", "stride_period_cv"):
+            assert tuple(s[key]) == LIMBS
         assert s["phase"].shape == (4, 4)
         assert s["gait"] == "trot" and s["diagonal_in_phase"] is True
         assert s["limit_cycle"] == "limit cycle"
         assert s["duty_factor"]["left_arm"] == pytest.approx(0.75, abs=0.02)
-        assert s["speed"] == pytest.approx(0.03, rel=1e-3)
+        assert s["speed_m_per_s"] == pytest.approx(0.03, rel=1e-3)
     assert outs[2]["section_points"] == outs[0]["section_points"]
-    with pytest.raises(TypeError):
-        gait.summarize(tr, max_sprad=0.2)
 
 
 def test_trace_shorter_than_transient():
     s = gait.summarize(crawl(TROT, seconds=1.5))
     assert s["gait"] == "irregular" and s["limit_cycle"] == "no cycle"
-    assert np.isnan(s["speed"]) and nan_without_reason(s) == []
-    assert np.isnan(s["window"][0]) and isinstance(s["reasons"]["window"], str)
+    assert np.isnan(s["speed_m_per_s"]) and nan_without_reason(s) == []
+    assert np.isnan(s["window_s"][0]) and isinstance(s["reasons"]["window_s"], str)
+
+
+# --------------------------------------------------------------------------------------------
+# docs/analysis.md against the code
+# --------------------------------------------------------------------------------------------
+
+DOCS = (Path(__file__).parents[1] / "docs" / "analysis.md").read_text()
+
+
+def test_docs_state_the_defaults_of_the_code():
+    """Each `| `module.NAME` | value |` row of docs/analysis.md is the code's value, and every
+    analysis setting and threshold has one."""
+    import importlib
+
+    rows = dict(re.findall(r"^\| `(\w+\.\w+)` \| ([-+.\deE]+) \|", DOCS, re.M))
+    for name, value in rows.items():
+        module, attr = name.split(".")
+        code = (getattr(A, attr) if module == "analysis"
+                else getattr(importlib.import_module(f"mjx_infant.analysis.{module}"), attr))
+        assert float(value) == code, f"docs/analysis.md says {name} = {value}, the code {code}"
+    thresholds = {f"{m.__name__.rsplit('.', 1)[1]}.{k}" for m in (contacts, phases, roll) for k, v in vars(m).items()
+                  if k.isupper() and isinstance(v, (int, float)) and k not in ("LA", "RA", "LL", "RL")}
+    assert {f"analysis.{k}" for k in vars(A)} | thresholds <= set(rows)
+
+
+def test_docs_name_every_metric():
+    from mjx_infant.analysis import steps
+
+    documented = set(re.findall(r"^\| `(\w+)` \|", DOCS, re.M))
+    knees = {"knee_strides", *steps.KEYS, "knee_flights_per_cycle"}
+    episode = {"body_lengths_per_s", "cost_of_transport", "fell", "fall_time_s"}  # report.gait_metrics's own
+    assert documented == set(gait.summarize(crawl(TROT))) - {"reasons"} | knees | episode

@@ -6,6 +6,7 @@ import pytest
 
 from mjx_infant.control import ik
 from mjx_infant.model import body
+from mjx_infant.model.indices import indices
 
 BODY = body.BodyConfig()
 RANGE = {j.name: j.range for j in body.JOINTS}
@@ -87,7 +88,7 @@ def test_leg_meets_forward_offset_and_height(side):
 def test_fk_matches_mujoco():
     model = body.build_model(BODY)
     data = mujoco.MjData(model)
-    adr = dict(zip(body.JOINT_NAMES, body.indices(model).qpos))
+    adr = dict(zip(body.JOINT_NAMES, indices(model).qpos))
     rng = np.random.default_rng(3)
 
     def pos(kind, name):

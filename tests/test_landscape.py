@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from mjx_infant import cli, config
-from mjx_infant.analysis import gait
+from mjx_infant.analysis import phases
+from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.control import cpg
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import landscape
@@ -31,8 +32,9 @@ NAMES = {"in phase (pronk)": "bound/gallop", "bound": "bound/gallop", "pace": "p
 def test_each_named_pattern_is_the_gait_the_analysis_names(name):
     x, y = landscape.GAITS[name]
     ph = phase_matrix(landscape.footfalls(x, y))
-    assert gait.gait_name(ph) == NAMES[name]
-    assert gait.diagonal_in_phase(ph) == (name == "trot")
+    tol = AnalysisConfig().phase_tol
+    assert phases.gait_name(ph, tol) == NAMES[name]
+    assert phases.diagonal_in_phase(ph, tol) == (name == "trot")
     cell = next(c for c in landscape.cells(8) if c["gait"] == name)
     assert (cell["x"], cell["y"]) == (x, y)
 

@@ -35,6 +35,42 @@ def test_no_module_imports_from_a_higher_layer():
     assert not upward, upward
 
 
+def _module_imports(path: Path) -> set[str]:
+    """The package modules (dotted, e.g. 'model.engine') a module imports anywhere in its body,
+    lazy imports included. `from mjx_infant.model import engine` names the module `model.engine`."""
+    modules = {p.relative_to(PACKAGE).with_suffix("").as_posix().replace("/", ".") for p in PACKAGE.rglob("*.py")}
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "mjx_infant":
+            base = node.module.partition(".")[2]
+            for n in node.names:
+                name = f"{base}.{n.name}" if base else n.name
+                out.add(name if name in modules else base)
+        elif isinstance(node, ast.Import):
+            out |= {a.name.partition(".")[2] for a in node.names if a.name.startswith("mjx_infant.")}
+    return {m for m in out if m in modules}
+
+
+def test_no_import_cycle_between_modules():
+    graph = {p.relative_to(PACKAGE).with_suffix("").as_posix().replace("/", "."): _module_imports(p)
+             for p in PACKAGE.rglob("*.py") if p.name != "__init__.py"}
+    done, cycles = set(), []
+
+    def visit(m, path):
+        if m in path:
+            cycles.append(" -> ".join(path[path.index(m):] + [m]))
+            return
+        if m in done or m not in graph:
+            return
+        for n in sorted(graph[m]):
+            visit(n, path + [m])
+        done.add(m)
+
+    for m in sorted(graph):
+        visit(m, [])
+    assert not cycles, cycles
+
+
 def test_importing_the_package_changes_nothing_process_wide():
     # The third-party libraries first, so that what they do on import is not counted as ours.
     code = """

@@ -21,7 +21,7 @@ def quick():
 
 def test_stages_at_their_breakpoints(quick):
     cfg, sp, s = quick
-    assert s.total == 20
+    assert s.total == cfg.schedule.total == 20  # the table's length is the config's count
     assert [int(s.at(i).stage) for i in (0, 4, 5, 9, 10, 14, 15, 19, 25)] == [0, 0, 1, 1, 2, 2, 3, 3, 3]
     starts = [i for i in range(20) if bool(s.at(i).stage_start)]
     assert starts == [0, 5, 10, 15]  # every stage restarts its temperature, the first too
@@ -47,6 +47,8 @@ def test_reversed_order_is_a_config_change():
     cfg = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[bipedal, efficient, primitive, tones]"])
     s = schedule.make(cfg.schedule, params.space(cfg.params))
     assert s.order == ("bipedal", "efficient", "primitive", "tones")
+    short = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.order=[efficient, tones]"]).schedule
+    assert short.total == short.stages.efficient.iterations + short.stages.tones.iterations  # the stages run only
     assert float(s.at(0).eye) == 1.0 and float(s.at(s.total - 1).alpha_fraction) == pytest.approx(0.9)
 
 

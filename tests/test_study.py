@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mjx_infant import cli
-from mjx_infant.analysis import study
+from mjx_infant.analysis import statistics
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -14,23 +14,23 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.parametrize("k, n, lo, hi", [(0, 8, 0.0, 0.3244), (8, 8, 0.6756, 1.0), (4, 8, 0.2152, 0.7848),
                                          (1, 10, 0.0179, 0.4042)])
 def test_wilson_interval_known_values(k, n, lo, hi):
-    got = study.wilson(k, n)
+    got = statistics.wilson(k, n)
     assert got == pytest.approx((lo, hi), abs=1e-4)
 
 
 def test_rank_test_separates_and_ties():
     a, b = np.arange(8.0), np.arange(8.0) + 100
-    assert study.rank_test(a, b) < 0.01
-    assert study.rank_test(a, a[::-1]) > 0.9
-    assert np.isnan(study.rank_test(np.ones(4), np.ones(4)))
+    assert statistics.rank_test(a, b) < 0.01
+    assert statistics.rank_test(a, a[::-1]) > 0.9
+    assert np.isnan(statistics.rank_test(np.ones(4), np.ones(4)))
 
 
 def test_paired_test_sees_a_shift_that_the_seeds_spread_hides():
     seeds = np.array([0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0])  # between-seed spread
     a, b = seeds + np.linspace(1.0, 1.7, 8), seeds  # every seed a little better in b
-    assert study.rank_test(a, b) > 0.5  # unpaired, the spread hides it
-    assert study.paired_test(a, b) == pytest.approx(2 / 2 ** 8)  # exact: all 8 signs agree
-    assert np.isnan(study.paired_test(seeds, seeds)) and np.isnan(study.paired_test([1.0], [0.0]))
+    assert statistics.rank_test(a, b) > 0.5  # unpaired, the spread hides it
+    assert statistics.paired_test(a, b) == pytest.approx(2 / 2 ** 8)  # exact: all 8 signs agree
+    assert np.isnan(statistics.paired_test(seeds, seeds)) and np.isnan(statistics.paired_test([1.0], [0.0]))
 
 
 def test_study_of_a_tiny_sweep(tmp_path):
@@ -64,6 +64,8 @@ def test_study_of_a_tiny_sweep(tmp_path):
     assert {r["arm"] for r in rows} == {"paper", "final-only", "diagonal.json"}
     given = next(r for r in rows if r["which"] == "given")
     assert given["forward_5s"] > 0.2 and given["crawls"]  # the hand-set crawl, measured on the same criteria
+    assert given["speed_m_per_s"] > 0  # the gait metrics under their one name
+    assert {"diagonality_percent", "stride_period_cv_max", "fall_time_s", "cost_of_transport"} <= set(given)
     assert {a["arm"] for a in data["arms"]} == {"paper", "final-only"}  # a given set is no arm
     scores = {(s["arm"], s["seed"]): s for s in data["scores"]}
     assert len(scores) == 5 and all(np.isfinite(s["score"]) and s["score_sd"] >= 0 for s in scores.values())
@@ -78,6 +80,6 @@ def test_study_of_a_tiny_sweep(tmp_path):
     assert "| diagonal.json | given |" in text  # the given set's criteria and its common score
     exported = tmp_path / "results"
     assert (exported / "study.md").read_text() == text
-    assert (exported / "points" / "seed-0_arm-paper" / "metrics.jsonl").is_file()
-    assert not list(exported.rglob("checkpoints"))
+    assert (exported / "points" / "seed-0_arm-paper" / "summary.json").is_file()
+    assert not list(exported.rglob("checkpoints")) and not list(exported.rglob("metrics.jsonl"))
     assert cli.main(["study", str(tmp_path), "--seconds", "5"]) == 2  # not a sweep folder

@@ -1,6 +1,8 @@
-"""What a researcher looks at: `gait` (gait metrics on traces), `results` (a run folder read back,
-re-simulated), `figures` (the paper's figures), `report` (`mjx-infant analyze`), `sweep_summary`
-and `render` (video). The names below are the notebook's API; they load on first use."""
+"""What a researcher looks at. On one rollout's traces: `contacts`, `phases`, `roll`, `motion` and
+`steps` (knee steps), composed by `gait.summarize`. A run: `results` (its folder read back,
+re-simulated), `figures` (the paper's figures), `report` (`mjx-infant analyze`), `render` (video).
+A sweep: `sweep_summary`; a study: `evaluation`, `statistics`, `study` (`mjx-infant study`); the
+phase landscape: `landscape`. The names below are the notebook's API; they load on first use."""
 import importlib
 
 _EXPORTS = {"RunResults": "results", "load": "results", "resimulate": "results", "analyze": "report",

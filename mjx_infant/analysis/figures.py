@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjx_infant.analysis import gait
+from mjx_infant.analysis import contacts, roll
 from mjx_infant.analysis.results import RunResults
 from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.model.body import LIMBS
@@ -105,7 +105,7 @@ def fig_roll(sims: dict, path: Path, cfg: AnalysisConfig = AnalysisConfig()):
         tr = sims[name][1]
         keep = tr["time"] >= tr["time"][0] + cfg.transient  # the start transient, as in the metrics
         ax.plot(tr["roll"][keep], tr["roll_rate"][keep], lw=0.8)
-        pts = gait.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], cfg.section_phase,
+        pts = roll.poincare(tr["time"], tr["roll"], tr["roll_rate"], tr["phase_pace"], cfg.section_phase,
                             cfg.transient)
         if len(pts):
             ax.plot(pts[:, 0], pts[:, 1], "o", ms=3, color="C3", label="Poincaré section (once per cycle)")
@@ -138,7 +138,7 @@ def fig_gait_diagram(sims: dict, path: Path, cfg: AnalysisConfig = AnalysisConfi
     for ax, name in zip(axes, ("best", "initial")):
         tr = sims[name][1]
         t = tr["time"]
-        c = gait.debounce(t, tr["tip_contact"], cfg.min_stance, cfg.min_swing).astype(int)
+        c = contacts.debounce(t, tr["tip_contact"], cfg.min_stance, cfg.min_swing).astype(int)
         dt = t[1] - t[0] if len(t) > 1 else 1.0
         for row, limb in enumerate(LIMBS):
             edges = np.diff(np.concatenate([[0], c[:, row], [0]]))

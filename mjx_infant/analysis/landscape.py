@@ -2,7 +2,7 @@
 
 For every point of the landscape's sweep (a cell of the phase grid at one progress:power ratio,
 `jobs.landscape`), its final best is
-- scored: the common score (U under the search's own weights, `study.score`: the mean over
+- scored: the common score (U under the search's own weights, `evaluation.score`: the mean over
   `keys` fresh rollouts of the training length, its SD and the share that fell);
 - watched: one rollout of `seconds` with traces, whose contacts the gait analysis reads: the lag
   of each limb's touch-down after the left arm's, Hildebrand's D, the duty factors, touch-downs
@@ -22,9 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from mjx_infant import experiment
-from mjx_infant.analysis import gait, study
+from mjx_infant.analysis import evaluation, gait
+from mjx_infant.analysis.evaluation import finite_or_none
 from mjx_infant.errors import UsageError
-from mjx_infant.jobs import landscape
+from mjx_infant.jobs import landscape, simulate
 from mjx_infant.jobs.runfolder import SweepFolder
 from mjx_infant.optim import objective
 
@@ -40,18 +41,17 @@ def _circ(a, b) -> float:
 def contacts(traces: dict, fell: bool, cfg, commanded) -> dict:
     """What one rollout's contacts do, against the commanded footfall lags (RA, LL, RL after LA)."""
     a = cfg.analysis
-    s = gait.summarize(traces, transient=a.transient, min_stance=a.min_stance, min_swing=a.min_swing,
-                       tol=a.phase_tol, section_phase=a.section_phase, fell=fell)
+    s = gait.summarize(traces, a, fell=fell)
     lags = [float(v) for v in np.asarray(s["phase"])[0, 1:]]
-    per_cycle = [cfg.gait.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period"].values()]
+    per_cycle = [cfg.gait.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period_s"].values()]
     agrees = (not fell and all(np.isfinite(lags)) and all(_circ(m, c) <= a.phase_tol for m, c in zip(lags, commanded))
               and all(PER_CYCLE[0] <= v <= PER_CYCLE[1] for v in per_cycle))
-    return {"gait": "fell" if fell else s["gait"], "diagonality": study.finite_or_none(s["diagonality"]),
-            "lags": [study.finite_or_none(v) for v in lags], "touchdowns_per_cycle": [study.finite_or_none(v) for v in per_cycle],
-            "duty_factor": [study.finite_or_none(v) for v in s["duty_factor"].values()], "as_commanded": bool(agrees)}
+    return {"gait": "fell" if fell else s["gait"], "diagonality_percent": finite_or_none(s["diagonality_percent"]),
+            "lags": [finite_or_none(v) for v in lags], "touchdowns_per_cycle": [finite_or_none(v) for v in per_cycle],
+            "duty_factor": [finite_or_none(v) for v in s["duty_factor"].values()], "as_commanded": bool(agrees)}
 
 
-def evaluate(folder: Path, keys: int = study.SCORE_KEYS, seconds: float = 10.0, seed: int = 0) -> list[dict]:
+def evaluate(folder: Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 10.0, seed: int = 0) -> list[dict]:
     """One row per point: cell, ratio, score, SD, standard error, fell share, and `contacts`."""
     import jax
 
@@ -65,16 +65,17 @@ def evaluate(folder: Path, keys: int = study.SCORE_KEYS, seconds: float = 10.0, 
             raise UsageError(f"{run.path} has no {run.best_params_file.name}: resume the landscape first")
         cfg = run.load_config()
         params = experiment.space(cfg).load(run.best_params_file)
-        s = study.score(cfg, params, study.final_weights(cfg), objective.scales(cfg.objective), keys, seed + 1, cache)
-        sim_cfg, (_, _, fn, _) = study.simulator(cfg, seconds, cache, traces=True)
-        res = fn(jax.tree.map(lambda a: a[None], params), jax.random.key(seed)[None], experiment.controller(sim_cfg))
-        tr = {k: np.asarray(v)[0] for k, v in res.traces._asdict().items()}
-        fell = bool(np.asarray(res.terms.fell)[0] | np.asarray(res.terms.nonfinite)[0])
+        s = evaluation.score(cfg, params, evaluation.final_weights(cfg), objective.scales(cfg.objective), keys,
+                             seed + 1, cache)
+        sim = simulate.simulator(cfg, seconds, traces=True, cache=cache)
+        terms, traces = sim.many(simulate.stack([params]), jax.random.key(seed)[None])  # a batch of one
+        tr = {k: v[0] for k, v in traces.items()}
+        fell = bool(terms["fell"][0] | terms["nonfinite"][0])
         cell = by_name[entry["labels"]["cell"]]
         commanded = landscape.footfalls(cell["x"], cell["y"])[1:]
         rows.append({"cell": cell["name"], "i": cell["i"], "j": cell["j"], "named": cell["gait"],
                      "ratio": entry["labels"]["ratio"], **s, "score_se": s["score_sd"] / math.sqrt(keys),
-                     "commanded": list(commanded), **contacts(tr, fell, sim_cfg, commanded)})
+                     "commanded": list(commanded), **contacts(tr, fell, sim.cfg, commanded)})
     return rows
 
 
@@ -95,7 +96,7 @@ def _ratio_section(rows: list[dict], ratio: str, grid: int) -> list[str]:
         label = r["named"] or ("best" if r is best else "runner-up")
         lags = ", ".join("–" if v is None else f"{v:.2f}" for v in r["lags"])
         per = ", ".join("–" if v is None else f"{v:.1f}" for v in r["touchdowns_per_cycle"])
-        d = "–" if r["diagonality"] is None else f"{r['diagonality']:.0f}"
+        d = "–" if r["diagonality_percent"] is None else f"{r['diagonality_percent']:.0f}"
         lines.append(f"| {label} | {r['cell']} | {_fmt_score(r)} | {r['fell_rate']:.2f} | {r['gait']} | {d} | {lags} | "
                      f"{per} | {'yes' if r['as_commanded'] else 'no'} | {rank[r['cell']]}/{len(rs)} |")
     if second:
@@ -152,7 +153,7 @@ def _figure(path: Path, rows: list[dict], ratios: list[str], grid: int) -> None:
     plt.close(fig)
 
 
-def report(folder: str | Path, keys: int = study.SCORE_KEYS, seconds: float = 10.0) -> Path:
+def report(folder: str | Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 10.0) -> Path:
     folder = Path(folder)
     plan = landscape.read_plan(folder)
     rows = evaluate(folder, keys, seconds)

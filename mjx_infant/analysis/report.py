@@ -8,40 +8,29 @@ import json
 import math
 from pathlib import Path
 
-from mjx_infant.analysis import figures, gait
+from mjx_infant import experiment
+from mjx_infant.analysis import figures, gait, motion, steps
 from mjx_infant.analysis.results import RunResults, load, resimulate
-from mjx_infant.experiment import AnalysisConfig
-from mjx_infant.model.body import LIMBS, BodyConfig
+from mjx_infant.model.body import LIMBS
+from mjx_infant.model.infant import Infant
 
 
-def gait_metrics(terms: dict, traces: dict, body: BodyConfig, cfg: AnalysisConfig = AnalysisConfig()) -> dict:
-    """`gait.summarize` of the traces plus the episode-level measures, JSON-ready: every NaN is
-    None, and its reason is under `reasons` with the same key."""
-    g = gait.summarize(traces, transient=cfg.transient, min_stance=cfg.min_stance, min_swing=cfg.min_swing,
-                       tol=cfg.phase_tol, section_phase=cfg.section_phase, fell=bool(terms["fell"]))
-    length = body.head_length + body.torso_length
-    cot = gait.cost_of_transport(terms["power"], body.total_mass, terms["forward"])
-    out = {
-        "window_s": list(g["window"]), "strides": g["strides"], "duty_factor": g["duty_factor"],
-        "stride_period_s": g["stride_period"], "stride_period_cv": g["stride_period_cv"],
-        "phase_after_left_arm": dict(zip(LIMBS, g["phase"][0].tolist())),
-        "diagonality_percent": g["diagonality"], "gait": g["gait"], "diagonal_in_phase": g["diagonal_in_phase"],
-        "speed_m_per_s": g["speed"], "body_lengths_per_s": gait.body_lengths_per_second(g["speed"], length),
-        "cost_of_transport": cot, "section_points": g["section_points"],
-        "roll_amplitude_rad": g["roll_amplitude"], "roll_return_spread": g["relative_spread"],
-        "roll_return_multiplier": g["return_multiplier"], "limit_cycle": g["limit_cycle"],
-        "fell": bool(terms["fell"]), "fall_time_s": terms["fall_time"] if terms["fell"] else None,
-    }
-    r = g["reasons"]
-    out["reasons"] = {
-        "duty_factor": r["duty_factor"], "stride_period_s": r["stride_period"],
-        "stride_period_cv": r["stride_period_cv"], "phase_after_left_arm": r["phase"].get(LIMBS[0], {}),
-        "diagonality_percent": r["diagonality"], "gait": r["gait"], "diagonal_in_phase": r["diagonal_in_phase"],
-        "speed_m_per_s": r["speed"], "roll_return_spread": r["relative_spread"],
-        "roll_return_multiplier": r["return_multiplier"], "limit_cycle": r["limit_cycle"],
-        "cost_of_transport": None if math.isfinite(cot) else "no forward progress",
-    }
-    return _finite(out)
+def gait_metrics(terms: dict, traces: dict, infant: Infant, cfg: experiment.Config) -> dict:
+    """`gait.summarize` of the traces, knee steps included, plus the episode-level measures
+    (body lengths per second, cost of transport, fall), JSON-ready: every NaN is None, with its
+    reason under `reasons` (the same key); the phase matrices are nested dicts by limb."""
+    knees = steps.Knees(infant.model, cfg.gait.swing_duration, cfg.body.contact_radius)
+    g = gait.summarize(traces, cfg.analysis, fell=bool(terms["fell"]), knees=knees)
+    reasons = g.pop("reasons")
+    cot = motion.cost_of_transport(terms["power"], cfg.body.total_mass, terms["forward"])
+    return _finite({
+        **g, **{k: {a: dict(zip(LIMBS, row)) for a, row in zip(LIMBS, g[k].tolist())}
+                for k in ("phase", "phase_coherence")},
+        "body_lengths_per_s": motion.body_lengths_per_second(g["speed_m_per_s"],
+                                                             cfg.body.head_length + cfg.body.torso_length),
+        "cost_of_transport": cot, "fell": bool(terms["fell"]),
+        "fall_time_s": terms["fall_time"] if terms["fell"] else None,
+        "reasons": {**reasons, "cost_of_transport": None if math.isfinite(cot) else "no forward progress"}})
 
 
 def _finite(x):
@@ -79,13 +68,14 @@ def analyze(run_dir: str | Path, seconds: float | None = None) -> Path:
     inf, sims = resimulate(run, seconds=run.config.analysis.seconds if seconds is None else seconds)
     for name, (_, draw) in FIGURES.items():
         draw(run, inf, sims, run.folder.figures / name)
-    metrics = {name: gait_metrics(sims[name][0], sims[name][1], run.config.body, run.config.analysis)
-               for name in sims}
+    metrics = {name: gait_metrics(terms, traces, inf, run.config) for name, (terms, traces) in sims.items()}
     run.folder.gait_metrics_file.write_text(json.dumps(metrics, indent=2) + "\n")
     return _report(run, sims, metrics)
 
 
 def _cell(value, reason) -> str:
+    if isinstance(value, dict):  # a knee measure over the strides
+        value = None if value["mean"] is None else f"{value['mean']:.3g} [{value['min']:.3g}, {value['max']:.3g}]"
     if value is None:
         return f"n/a ({reason})" if reason else "n/a"
     if isinstance(value, bool):
@@ -98,10 +88,16 @@ def _table(title: str, rows: list[tuple[str, str, str]]) -> list[str]:
             *[f"| {name} | {a} | {b} |" for name, a, b in rows], ""]
 
 
-def _per_limb(key: str, metrics: dict) -> list[tuple[str, str, str]]:
-    b, i = metrics["best"], metrics["initial"]
-    return [(limb, _cell(b[key][limb], b["reasons"].get(key, {}).get(limb)),
-             _cell(i[key][limb], i["reasons"].get(key, {}).get(limb))) for limb in LIMBS]
+def _per_limb(path: tuple[str, ...], metrics: dict, limbs=LIMBS) -> list[tuple[str, str, str]]:
+    """A row per limb of the by-limb dict at `path` (keys into the metrics, and alike into their
+    reasons)."""
+    def at(d):
+        for k in path:
+            d = d.get(k) or {}
+        return d
+
+    return [(limb, *(_cell(at(m)[limb], at(m["reasons"]).get(limb)) for m in (metrics["best"], metrics["initial"])))
+            for limb in limbs]
 
 
 def _scalar(key: str, label: str, metrics: dict) -> tuple[str, str, str]:
@@ -141,6 +137,13 @@ def _development(s: dict) -> list[str]:
     return head + body + [""]
 
 
+KNEE_ROWS = (("knee_strides", "strides"), ("knee_air_per_swing", "flight / nominal swing, mean [min, max]"),
+             ("knee_clearance_mm", "clearance [mm], mean [min, max]"),
+             ("knee_ahead_mm", "lands ahead of its lift-off [mm], mean [min, max]"),
+             ("knee_slip_percent", "slip in support [% of the stride], mean [min, max]"),
+             ("knee_flights_per_cycle", "flights per cycle"))
+
+
 def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
     s, a = run.summary, run.config.analysis
     seconds = len(sims["best"][1]["time"]) * (sims["best"][1]["time"][1] - sims["best"][1]["time"][0])
@@ -157,10 +160,10 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
              f"for {seconds:.3g} s; every gait metric drops the first {a.transient:g} s and uses contacts debounced "
              f"(contacts under {a.min_stance:g} s dropped, gaps under {a.min_swing:g} s filled). "
              "`docs/analysis.md` defines each metric.", "", "## Gait", ""]
-    lines += _table("Duty factor (stance share of the stride)", _per_limb("duty_factor", metrics))
-    lines += _table("Stride period [s]", _per_limb("stride_period_s", metrics))
-    lines += _table("Stride-period CV", _per_limb("stride_period_cv", metrics))
-    lines += _table("Touch-down after the left arm's [cycles]", _per_limb("phase_after_left_arm", metrics))
+    lines += _table("Duty factor (stance share of the stride)", _per_limb(("duty_factor",), metrics))
+    lines += _table("Stride period [s]", _per_limb(("stride_period_s",), metrics))
+    lines += _table("Stride-period CV", _per_limb(("stride_period_cv",), metrics))
+    lines += _table("Touch-down after the left arm's [cycles]", _per_limb(("phase", LIMBS[0]), metrics))
     lines += _table("Gait", [_scalar("gait", "name (Hildebrand)", metrics), _why("gait", "why irregular", metrics),
                              _scalar("diagonality_percent", "diagonality D [%]", metrics),
                              _scalar("diagonal_in_phase", "diagonal pairs in phase, left-right anti-phase "
@@ -171,6 +174,9 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
         _scalar("roll_amplitude_rad", "roll amplitude, peak to peak [rad]", metrics),
         _scalar("roll_return_spread", "return-map spread / cycle size", metrics),
         _scalar("roll_return_multiplier", "return-map multiplier", metrics)])
+    lines += _table("Knee steps (per stride after the transient, on the raw contacts)", [
+        (f"{label}, {knee}", trained, untrained) for key, label in KNEE_ROWS
+        for knee, trained, untrained in _per_limb((key,), metrics, steps.KNEES)])
     lines += _table("Progress and cost", [
         _scalar("speed_m_per_s", "speed [m/s]", metrics), _scalar("body_lengths_per_s", "body lengths / s", metrics),
         _scalar("cost_of_transport", "cost of transport", metrics), _scalar("fell", "fell", metrics),

@@ -10,11 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from mjx_infant import config, experiment
+from mjx_infant import experiment
 from mjx_infant.control.params import Space
 from mjx_infant.errors import UsageError
+from mjx_infant.jobs import simulate
 from mjx_infant.jobs.runfolder import RunFolder
 
 
@@ -49,21 +48,6 @@ def load(run_dir: str | Path) -> RunResults:
 
 
 def resimulate(run: RunResults, which=("initial", "best"), seconds: float | None = None, seed: int = 0):
-    """{name: (terms dict, traces dict of numpy arrays)}, one jitted rollout shared by all."""
-    import jax
-
-    from mjx_infant.control import rollout
-
-    cfg = run.config
-    if seconds is not None:
-        cfg = config.replace(cfg, episode=config.replace(cfg.episode, seconds=seconds))
-    inf = experiment.build(cfg)
-    fn = rollout.make_rollout(inf, run.space, cfg.episode, traces=True)
-    knobs = experiment.controller(cfg)
-    fn = jax.jit(fn)
-    out = {}
-    for name in which:
-        res = fn(run.params(name), jax.random.key(seed), knobs)
-        out[name] = ({k: np.asarray(v).item() for k, v in res.terms._asdict().items()},
-                     {k: np.asarray(v) for k, v in res.traces._asdict().items()})
-    return inf, out
+    """(infant, {name: (terms dict, traces dict of numpy arrays)}), one jitted rollout shared by all."""
+    sim = simulate.simulator(run.config, seconds, traces=True)
+    return sim.infant, {name: sim.one(run.params(name), seed) for name in which}

@@ -1,29 +1,30 @@
 """Do the knees step? Per knee, over one closed-loop rollout's traces: how long each flight lasts
 (against the nominal swing), how high the knee lifts, where it lands, and how far it slides while
-it touches the floor.
-
-A flight is a run of control steps in which the knee sphere does not touch the floor; the knee's
-step in a CPG swing stage is the longest flight overlapping it, and a stride runs from one step's
-lift-off to the next's. Strides start after `skip` seconds; every number is per stride:
-
-- air: the step's flight duration / the nominal swing;
-- clearance: the highest point of the knee sphere above the floor in the flight (centre z minus
-  radius) [mm];
-- ahead: x where the knee lands minus x where it lifted [mm];
-- slip: horizontal travel of the sphere's material point at the floor while it touches, i.e. the
-  centre's travel less what rolling accounts for, as % of the upper body's travel over the stride
-  (the stride length);
-- flights_per_cycle (per knee, not per stride): all flights / strides over the strides' span (1 for
-  a clean step; a bounce, or a flicker of contact in support, adds one).
+it touches the floor. Needs the body model (the knee spheres' kinematics from `qpos`);
+docs/analysis.md defines each measure.
 """
 from __future__ import annotations
 
 import itertools
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 
-KEYS = ("air", "clearance", "ahead", "slip")
+from mjx_infant.model.body import LIMBS
+
+# The per-stride measures, as `knee_steps` names them: flight / nominal swing, clearance [mm],
+# landing ahead of the lift-off [mm], slip in support [% of the stride length].
+KEYS = ("knee_air_per_swing", "knee_clearance_mm", "knee_ahead_mm", "knee_slip_percent")
+KNEES = LIMBS[2:]  # the legs' contact tips are the knee spheres
+
+
+class Knees(NamedTuple):
+    """What the knee steps need beside the traces."""
+
+    model: mujoco.MjModel
+    swing_duration: float  # the CPG's nominal swing [s] (`gait.swing_duration`)
+    radius: float  # of the knee spheres [m] (`body.contact_radius`)
 
 
 def knee_tracks(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +68,7 @@ def steps(contact: np.ndarray, stance: np.ndarray, start: int) -> list[tuple[int
 def knee_steps(model: mujoco.MjModel, traces: dict, swing_duration: float, radius: float,
                skip: float) -> list[dict]:
     """Per knee (left, right): each of `KEYS` as an array over the strides after `skip` seconds, and
-    'flights_per_cycle', from a rollout's traces (NumPy arrays, `rollout.Traces` fields)."""
+    'knee_flights_per_cycle', from a rollout's traces (NumPy arrays, `rollout.Traces` fields)."""
     t = np.asarray(traces["time"])
     dt = float(t[1] - t[0])
     pos, rot = knee_tracks(model, traces["qpos"])
@@ -81,12 +82,33 @@ def knee_steps(model: mujoco.MjModel, traces: dict, swing_duration: float, radiu
         for (a, b), (nxt, _) in itertools.pairwise(st):
             travel = max(np.linalg.norm(traces["base"][nxt, :2] - traces["base"][a, :2]), 1e-9)  # 0: lying still
             touching = contact[b:nxt][1:] & contact[b:nxt][:-1]  # sample steps spent in contact
-            rows.append({"air": (b - a) * dt / swing_duration,
-                         "clearance": 1e3 * (pos[a:b, k, 2].max() - radius),
-                         "ahead": 1e3 * (pos[b, k, 0] - pos[a - 1, k, 0]),
-                         "slip": 100 * slide[b:nxt - 1][touching].sum() / travel})
+            rows.append({"knee_air_per_swing": (b - a) * dt / swing_duration,
+                         "knee_clearance_mm": 1e3 * (pos[a:b, k, 2].max() - radius),
+                         "knee_ahead_mm": 1e3 * (pos[b, k, 0] - pos[a - 1, k, 0]),
+                         "knee_slip_percent": 100 * slide[b:nxt - 1][touching].sum() / travel})
         v = {key: np.asarray([r[key] for r in rows]) for key in KEYS}
         span = contact[st[0][0]:st[-1][0]] if len(st) > 1 else contact[:0]
-        v["flights_per_cycle"] = len(runs(~span)) / (len(st) - 1) if len(st) > 1 else np.nan
+        v["knee_flights_per_cycle"] = len(runs(~span)) / (len(st) - 1) if len(st) > 1 else np.nan
         out.append(v)
     return out
+
+
+def measures(knees: Knees, traces: dict, transient: float) -> tuple[dict, dict]:
+    """``(values, reasons)`` by knee (`KNEES`) over the strides after the transient: ``knee_strides``,
+    each of `KEYS` as its mean, min and max over the strides, and ``knee_flights_per_cycle`` (all
+    flights / strides: 1 for a clean step; a bounce, or a flicker of contact in support, adds one)."""
+    per_knee = knee_steps(knees.model, traces, knees.swing_duration, knees.radius, transient)
+    values = {"knee_strides": {}, **{key: {} for key in KEYS}, "knee_flights_per_cycle": {}}
+    reasons = {key: {} for key in values if key != "knee_strides"}
+    for knee, v in zip(KNEES, per_knee):
+        n = len(v[KEYS[0]])
+        values["knee_strides"][knee] = n
+        values["knee_flights_per_cycle"][knee] = v["knee_flights_per_cycle"]
+        for key in KEYS:
+            x = v[key]
+            values[key][knee] = ({"mean": float(np.mean(x)), "min": float(np.min(x)), "max": float(np.max(x))}
+                                 if n else {"mean": np.nan, "min": np.nan, "max": np.nan})
+        if not n:
+            for key in reasons:
+                reasons[key][knee] = "fewer than 2 knee steps after the transient"
+    return values, reasons

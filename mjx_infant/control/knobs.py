@@ -58,7 +58,7 @@ class ReflexConfig:
     time_constant: float = param(0.15, lo=0.01, hi=2.0, doc="tau [s]")
     crossed: bool = param(False, doc="crossed inhibition: a hand's reflex does not fire while the other's is "
                                      "active, of two hands landing together only the more loaded fires, and a "
-                                     "firing reflex sends the other arm into swing (control/tones.py), so "
+                                     "firing reflex sends the other arm into swing (control/reflex.py), so "
                                      "in-phase hands do not cancel")
 
 

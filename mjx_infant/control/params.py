@@ -170,7 +170,7 @@ class Space:
 
     def initial(self, path: str) -> Params:
         """A run's starting parameters: the file `path` (`anneal.initial`), or with '' the middle of
-        every bound (the same point `optim.develop.make_run` starts from without an x0)."""
+        every bound (the same point `optim.development.make` starts from without an x0)."""
         return self.load(path) if path else self.from_unit(np.full(self.size, 0.5, np.float32))
 
     def load(self, path: str | Path) -> Params:

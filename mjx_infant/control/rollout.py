@@ -2,7 +2,7 @@
 
 `make_rollout(infant, space, episode, knobs)` returns `rollout(params, key, knobs) -> Result`, a
 `lax.scan` over control steps, each running `control_substeps` physics steps in the engine
-(`model.engine`: MJX, or MuJoCo C; the PD law runs at the physics rate against targets held over
+(`model.physics.make`: MJX, or MuJoCo C; the PD law runs at the physics rate against targets held over
 the control step). `jax.jit(jax.vmap(rollout))` evaluates a
 population. Its matmuls are traced at full float32 precision: TF32 on GPUs changes the dynamics
 enough to break CPU/GPU comparisons.
@@ -31,10 +31,10 @@ import jax
 import jax.numpy as jnp
 
 from mjx_infant.config import param
-from mjx_infant.control import cpg, targets, tones
+from mjx_infant.control import cpg, reflex, targets
 from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.params import Params, Space
-from mjx_infant.model import engine
+from mjx_infant.model import physics
 from mjx_infant.model.infant import Infant
 
 
@@ -85,16 +85,21 @@ class Result(NamedTuple):
     traces: Traces | None
 
 
+def control_steps(infant: Infant, episode: EpisodeConfig) -> int:
+    """Control steps in one episode (at least one)."""
+    return max(1, int(round(episode.seconds / (float(infant.model.opt.timestep) * episode.control_substeps))))
+
+
 def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: bool = False,
                  worlds: int = 1) -> Callable:
     """Builds the pure `rollout(params, key, knobs)`. `worlds`: the most rollouts one batched call
     runs (the Warp backend sizes its shared contact pool from it; the others ignore it)."""
     dt = float(infant.model.opt.timestep)
     dt_ctrl = dt * episode.control_substeps
-    n_ctrl = max(1, int(round(episode.seconds / dt_ctrl)))
+    n_ctrl = control_steps(infant, episode)
     tmap = targets.make_targets(infant.body, infant.posture)
     qidx, didx, tips = infant.idx.qpos, infant.idx.dof, infant.idx.tips
-    eng = engine.make(infant, episode.control_substeps, worlds)
+    eng = physics.make(infant, episode.control_substeps, worlds)
 
     def rollout(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
         with jax.default_matmul_precision("highest"):
@@ -113,16 +118,16 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
         held0 = jnp.where(eng.observe(d0).touch.contact[tips], dt_ctrl, 0.0)  # the start posture's touch
 
         def control_step(carry, k):
-            d, c, held, reflex, acc = carry
+            d, c, held, activation, acc = carry
             reading = eng.observe(d).touch
             tip = reading.contact[tips]
             rising = tip & (held == 0)  # the reflex is immediate; the CPG waits for a real touch-down
             held, landed = cpg.touchdown(held, tip, c, dt_ctrl, g.duty, g.debounce, g.min_swing)
-            reflex, lift = tones.reflex_update(reflex, rising[:2], reading.limb_force[:2], dt_ctrl, g)
+            activation, lift = reflex.update(activation, rising[:2], reading.limb_force[:2], dt_ctrl, g)
             c = cpg.step(c, dt_ctrl, g.omega, p.gamma, p.gamma_b, g.coupling, landed, g.duty,
                          reading.limb_force / infant.weight, g.load_feedback, jnp.concatenate([lift, jnp.zeros(2, bool)]))
             target = targets.joint_targets(tmap, c, g, p.twist)
-            extra = tones.reflex_torque(tmap, reflex, g)
+            extra = reflex.torque(tmap, activation, g)
             d_new, track, power, dist = eng.substeps(d, target, kp, kd, extra)
             ok = eng.healthy(d_new) & jnp.isfinite(track + power)
             dead = acc.nonfinite | ~ok
@@ -144,7 +149,7 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
                              roll=roll, roll_rate=obs.qvel[3], phase_pace=c.pace, phase_limb=c.limb,
                              phase_torso=c.torso, stance=c.stance, target=target, angle=obs.qpos[qidx],
                              base=obs.qpos[:3], quat=obs.qpos[3:7], qpos=obs.qpos)
-            return (d, c, held, reflex, acc), out
+            return (d, c, held, activation, acc), out
 
         carry = (d0, c0, held0, jnp.zeros(2, jnp.float32), acc0)
         (_, _, _, _, acc), tr = jax.lax.scan(control_step, carry, jnp.arange(n_ctrl))

@@ -18,7 +18,8 @@ import numpy as np
 
 from mjx_infant.control import cpg, ik
 from mjx_infant.control.knobs import ControlKnobs
-from mjx_infant.model.body import JOINT_NAMES, BodyConfig, PostureConfig, crawl_angles
+from mjx_infant.model.body import JOINT_NAMES, BodyConfig
+from mjx_infant.model.posture import PostureConfig, crawl_angles
 
 
 @dataclass(frozen=True)

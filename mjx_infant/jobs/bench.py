@@ -151,3 +151,41 @@ def report(rows: list[Row], command: str, infant: Infant) -> str:
             f"{sim.ls_iterations} line search, joint limits {'on' if sim.joint_limits else 'off'}, "
             f"MJX backend {sim.impl}.\n\n"
             + table(rows) + "\n")
+
+
+def run(config_path, overrides: list[str], batches: list[int], steps: int, repeats: int, closed_loop: list[int],
+        c_threads: int, c_batches: list[int] | None, append: str | None, command: str) -> str:
+    """`mjx-infant bench`: a row per engine and batch, printed as each finishes, then the report
+    (appended to the file `append` when given); returns the report."""
+    from mjx_infant import config
+
+    cfg = experiment.load(config_path, overrides)
+    # The MJX rows run the config's MJX backend (jax where it names auto or c); the C rows MuJoCo C.
+    mjx_impl = cfg.sim.impl if cfg.sim.impl in ("jax", "warp") else "jax"
+    inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl=mjx_impl)))
+    print(f"machine: {machine()}", flush=True)
+    rows = []
+
+    def add(row: Row):
+        rows.append(row)
+        print(table([row]).splitlines()[-1], flush=True)
+
+    for b in batches:
+        add(bench_mjx(inf, b, steps, repeats))
+    for b in closed_loop:
+        add(bench_rollout(inf, cfg, b, steps, repeats))
+    if c_threads != 0:
+        threads = c_threads if c_threads > 0 else os.cpu_count()
+        for b in c_batches or batches:
+            add(bench_c(inf, b, steps, threads, repeats))
+        c_inf = experiment.build(config.replace(cfg, sim=config.replace(cfg.sim, impl="c")))
+        for b in closed_loop:  # the C engine's thread pool takes every core
+            add(bench_rollout(c_inf, cfg, b, steps, repeats))
+    text = report(rows, command, inf)
+    print("\n" + text)
+    if append:
+        with open(append, "a") as f:
+            f.write("\n" + text)
+        print(f"appended to {append}")
+    return text
+

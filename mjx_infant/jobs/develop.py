@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
-from mjx_infant.jobs import hooks, lock, loop
+from mjx_infant.jobs import hooks, lock, loop, processes
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.runfolder import RunFolder, check_new
 from mjx_infant.optim import programs, shard
@@ -48,13 +48,13 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
     cfg = resolve(experiment.load(config_path, overrides), str(config_path) if config_path else "defaults")
     name = Path(config_path).stem if config_path else "default"
     # Several processes need one name; without --run-dir the primary's clock picks it.
-    stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
+    stamp = processes.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
     folder = RunFolder(Path(run_dir) if run_dir else Path("runs") / f"{name}-{stamp}")
     with lock.held([(folder.lock_file, folder.path)]):
         check_new(folder.path, overwrite, "run")
-        if shard.is_primary():
+        if processes.is_primary():
             _writing(folder, folder.prepare, cfg)
-        shard.barrier("prepared")
+        processes.barrier("prepared")
         return _run_group([folder], fresh=True, max_iterations=max_iterations)
 
 
@@ -164,7 +164,7 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
             c.close()
     failed = [(f, why) for f, why in zip(folders, failures) if why is not None]
     if failed:
-        if shard.is_primary():
+        if processes.is_primary():
             for f, why in failed:
                 f.log(f"run failed at iteration {it}: {why}")
                 tqdm.write(f"mjx-infant: error: run {f.path} failed at iteration {it}: {why}", file=sys.stderr)
@@ -172,7 +172,7 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
     if it < total:
         where = folders[0].path if len(folders) == 1 else "the sweep folder"
         tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
-    elif len(folders) == 1 and shard.is_primary():
+    elif len(folders) == 1 and processes.is_primary():
         print(f"done: {total} iterations in {folders[0].summary()['wall_seconds']:.1f} s; results in {folders[0].path}")
     return code
 
@@ -183,7 +183,7 @@ def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.P
     restored = None if fresh else _restore(ckpts, progs.target)
     if restored is not None:
         state = jax.device_put(_stack([s for s, _ in restored]), progs.state_sharding)
-        if shard.is_primary():
+        if processes.is_primary():
             for f in folders:
                 _writing(f, f.truncate_metrics, int(state.iteration[0]))
         return state, float(restored[0][1]["wall_seconds"])
@@ -194,7 +194,7 @@ def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.P
     state = jax.block_until_ready(progs.init(knobs))
     wall = time.perf_counter() - t0
     hooks.save(ckpts, state, 0, wall)
-    if shard.is_primary():
+    if processes.is_primary():
         for f in folders:
             _writing(f, f.metrics_file.write_text, "")
     return state, wall

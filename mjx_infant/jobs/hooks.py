@@ -15,11 +15,10 @@ from tqdm import tqdm
 from mjx_infant import config, experiment
 from mjx_infant.control.rollout import Terms
 from mjx_infant.errors import UsageError
-from mjx_infant.jobs import stage_bests
+from mjx_infant.jobs import processes, stage_bests
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.loop import Chunk
 from mjx_infant.jobs.runfolder import RunFolder
-from mjx_infant.optim import shard
 
 
 class MetricsLog:
@@ -27,7 +26,7 @@ class MetricsLog:
 
     def __init__(self, folders: list[RunFolder]):
         self._folders = folders
-        self._files = [open(f.metrics_file, "a") for f in folders] if shard.is_primary() else []
+        self._files = [open(f.metrics_file, "a") for f in folders] if processes.is_primary() else []
 
     def after_chunk(self, c: Chunk) -> None:
         for folder, f, run_rows in zip(self._folders, self._files, c.rows):
@@ -61,8 +60,9 @@ class Checkpointing:
         if c.iteration % self.every and c.iteration < c.total and not c.last:
             return
         save(self.ckpts, c.state, c.iteration, c.wall)
-        chains_x, chains_u = shard.gather(c.state.search.best_x), shard.gather(c.state.search.best_f)  # all processes
-        if shard.is_primary():
+        search = c.state.search
+        chains_x, chains_u = processes.gather(search.best_x), processes.gather(search.best_f)  # all processes
+        if processes.is_primary():
             for r, (folder, order, run_rows, failure) in enumerate(zip(self.folders, self.orders, c.rows, c.failures)):
                 row = run_rows[-1]
                 finished = c.iteration >= c.total and failure is None
@@ -92,7 +92,7 @@ class Progress:
     def __init__(self, total: int, initial: int, steps_per_chunk: int, orders: list, desc: str):
         self.steps_per_chunk, self.orders = steps_per_chunk, orders
         self.bar = tqdm(total=total, initial=initial, unit="it", dynamic_ncols=True, desc=desc,
-                        disable=not shard.is_primary())
+                        disable=not processes.is_primary())
         self._done = initial
 
     def after_chunk(self, c: Chunk) -> None:
@@ -130,7 +130,7 @@ class StopSignal:
         tqdm.write(f"mjx-infant: got {signal.Signals(signum).name}; saving at the end of this chunk")
 
     def requested(self) -> bool:
-        return shard.any_process(self.signal is not None)
+        return processes.any_process(self.signal is not None)
 
     def __exit__(self, *exc):
         for s, h in self._old.items():

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from mjx_infant.errors import UsageError
-from mjx_infant.optim import shard
+from mjx_infant.jobs import processes
 
 # A lock file still empty this long after its creation was left by a process killed between
 # creating and writing it.
@@ -96,14 +96,14 @@ def held(locks: list[tuple[Path, Path]]):
     """Holds every (lock file, folder) while the block runs (taken by the primary process only)."""
     taken: list[Path] = []
     error = None
-    if shard.is_primary():
+    if processes.is_primary():
         try:
             for path, folder in locks:
                 acquire(path, folder)
                 taken.append(path)
         except UsageError as e:
             error = e
-    failed = shard.any_process(error is not None)
+    failed = processes.any_process(error is not None)
     try:
         if error is not None:
             raise error

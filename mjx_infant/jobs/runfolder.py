@@ -22,7 +22,7 @@ import yaml
 
 from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
-from mjx_infant.optim import shard
+from mjx_infant.jobs import processes
 
 LOCK = "job.lock"  # in a run folder and in a sweep folder
 
@@ -197,7 +197,7 @@ def check_new(folder: Path, overwrite: bool, what: str) -> None:
     before any writes one). The job's own lock does not count."""
     folder = Path(folder)
     exists = folder.exists() and any(p.name != LOCK for p in folder.iterdir())
-    shard.barrier(f"checked {folder}")
+    processes.barrier(f"checked {folder}")
     if exists and not overwrite:
         raise UsageError(f"{what} folder {folder} already exists; use `mjx-infant resume {folder}` to continue "
                          "it, or pass --overwrite to start it again from scratch")

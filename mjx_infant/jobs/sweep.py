@@ -45,9 +45,8 @@ import yaml
 
 from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
-from mjx_infant.jobs import develop, lock
+from mjx_infant.jobs import develop, lock, processes
 from mjx_infant.jobs.runfolder import SweepFolder, check_new
-from mjx_infant.optim import shard
 
 
 @dataclass(frozen=True)
@@ -155,17 +154,17 @@ def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] =
     if plan_only:
         print(plan_text(points, cfgs))
         return 0
-    stamp = shard.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
+    stamp = processes.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
     folder = SweepFolder(Path(sweep_dir) if sweep_dir else Path("runs") / f"sweep-{Path(sweep_path).stem}-{stamp}")
     with lock.held([(folder.lock_file, folder.path)]):
         check_new(folder.path, overwrite, "sweep")
-        if shard.is_primary():
+        if processes.is_primary():
             try:
                 _prepare(folder, base, points, cfgs, spec, list(extra))
             except OSError as e:
                 raise UsageError(f"cannot write to {folder.path}: {e.strerror or e}") from None
             print(plan_text(points, cfgs))
-        shard.barrier("sweep prepared")
+        processes.barrier("sweep prepared")
         return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
 
 
@@ -191,9 +190,9 @@ def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_gro
     n_groups = 1 + max(p["group"] for p in index)
 
     def summarise(g):
-        if after_group is not None and shard.is_primary():
+        if after_group is not None and processes.is_primary():
             after_group(folder.path)
-        shard.barrier(f"group {g} summarised")
+        processes.barrier(f"group {g} summarised")
 
     def settled(r):  # a failed point stays failed: the sweep goes on with the other groups
         return r.finished() or r.failed()
@@ -210,7 +209,7 @@ def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_gro
             return code
     summarise(n_groups)
     failed = [p["name"] for p in index if folder.run_folder(p).failed()]
-    if shard.is_primary():
+    if processes.is_primary():
         print(f"sweep done: {len(index)} points in {n_groups} group(s)"
               + (f", {len(failed)} failed ({', '.join(failed)}: see their summary.json)" if failed else "")
               + f"; summary in {folder.summary_file}")

@@ -1,7 +1,7 @@
-"""The physics engine behind one closed-loop episode, whichever runs it.
+"""What a physics engine provides to one closed-loop episode, whichever engine it is.
 
-`make(infant, substeps, worlds)` returns an `Engine` of pure, jittable functions of one
-simulation's state (vmap adds the population's axis):
+An `Engine` (made by `physics.make(infant, substeps, worlds)`) holds pure, jittable functions of
+one simulation's state (vmap adds the population's axis):
 - `init(qvel_noise)`: the crawl posture at rest, plus the noise on the joint velocities;
 - `substeps(state, target, kp, kd, extra) -> (state, tracking, power, distance)`: `substeps`
   physics steps under the PD tones of eqs. 14-15 against targets held over them,
@@ -22,7 +22,6 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from mjx_infant.model.infant import Infant
 from mjx_infant.model.touch import Reading
 
 
@@ -45,12 +44,3 @@ def pd_torque(kp, kd, target, q, qd, extra, limit, xp=jnp):
     """Eqs. 14-15, T = K_P (target - q) - K_D qd saturated at +-limit, plus the reflex torque
     `extra`, saturated again. `xp`: jax.numpy or numpy (the C engine runs it on the host)."""
     return xp.clip(xp.clip(kp * (target - q) - kd * qd, -limit, limit) + extra, -limit, limit)
-
-
-def make(infant: Infant, substeps: int, worlds: int = 1) -> Engine:
-    """`worlds`: the most simulations one batched call steps (Warp sizes its contact pool from it)."""
-    if infant.engine == "c":
-        from mjx_infant.model import c_engine
-        return c_engine.make(infant, substeps)
-    from mjx_infant.model import mjx_engine
-    return mjx_engine.make(infant, substeps, worlds)

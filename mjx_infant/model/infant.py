@@ -12,7 +12,9 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_infant.errors import ConfigError
-from mjx_infant.model.body import BodyConfig, Indices, PostureConfig, SimConfig, build_model, crawl_qpos, indices
+from mjx_infant.model.body import BodyConfig, SimConfig, build_model
+from mjx_infant.model.indices import Indices, indices
+from mjx_infant.model.posture import PostureConfig, crawl_qpos
 from mjx_infant.model.touch import Touch, make as make_touch
 from mjx_infant.model.floor import EDGES, FloorConfig
 

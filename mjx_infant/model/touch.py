@@ -23,6 +23,7 @@ import numpy as np
 from mujoco import mjx
 
 from mjx_infant.model import body
+from mjx_infant.model.indices import Indices
 from mjx_infant.model.floor import EDGES
 
 
@@ -44,7 +45,7 @@ class Reading(NamedTuple):
     body_down: jax.Array  # () bool, the torso or the head touches the floor (a fall)
 
 
-def make(model: mujoco.MjModel, mjx_model: mjx.Model, idx: body.Indices) -> Touch:
+def make(model: mujoco.MjModel, mjx_model: mjx.Model, idx: Indices) -> Touch:
     """Finds each candidate's contact slot (JAX backend) or sensor (Warp). Slots depend only on
     the model, so one collision pass on a zero state reads them."""
     limb = np.zeros((len(body.LIMBS), len(idx.candidates)))

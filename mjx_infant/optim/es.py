@@ -1,34 +1,12 @@
-"""evosax 0.3.2's evolution strategies (CMA-ES, SNES, OpenAI-ES) behind the annealer's
-`init / ask / tell / recost / best`, so the develop program drives either with one step function.
+"""evosax 0.3.2's evolution strategies (CMA-ES, SNES, OpenAI-ES), `anneal.mode: cma_es | snes |
+open_es`, behind the develop program's strategy interface (`strategy.Strategy`).
 
-`Strategy` is static and hashable (mode, population size, dimensions); `ESState` is a PyTree that
-holds evosax's own state (mean, step size, covariance or per-coordinate stds, optimiser state)
-beside what the develop program keeps for every optimiser: the best point, cost and objective
-terms of each population slot, and the last generation's costs and terms. One generation:
-
-- `ask`: evosax samples P points around its mean; each is folded into [0, 1]^n by
-  `anneal.reflect`, and the coordinates the stage freezes take the mean's values, bit for bit,
-  in the points that are evaluated.
-- `tell`: evosax hears the reflected samples *as drawn* (frozen coordinates included) with the
-  costs of the evaluated points. To the strategy a frozen coordinate is one the cost does not
-  depend on, so CMA-ES's sigma and covariance stay put there in expectation; told the points
-  pinned at the mean instead, its path-length control would see fewer moving coordinates than
-  it expects, and sigma would collapse while a group waits for its stage (tests/test_es.py).
-  After the update the mean is folded into the box (SNES and OpenAI-ES take gradient steps that
-  may leave it) and, like SNES's per-coordinate stds, put back on the frozen coordinates, so a
-  stage leaves the groups it does not tune as they were.
-- each slot keeps the best evaluated point it has held, as the annealer's members do, so
-  `Annealer.best_index` and everything downstream read the same fields.
-
-The strategy's mean starts at the start point with initial std `sigma0` (of `SAParams`; CMA-ES's
-sigma, SNES's per-coordinate std, OpenAI-ES's fixed std). OpenAI-ES keeps evosax's defaults
-otherwise (antithetic sampling, SGD at learning rate 1e-3 on centred ranks), so its mean moves
-slowly: it is here as a baseline. There is no temperature and no Metropolis test, and an ES
-re-samples every member every generation, so no current point is re-evaluated (the annealer's
-`anneal.noise` does not apply).
-
-evosax is imported only when an ES mode is used (`require`, which `experiment.check` calls, and the
-first strategy built).
+`ESState` holds evosax's own state beside each population slot's best point, cost and terms and
+the last generation's costs and terms. `ask` folds evosax's samples into [0, 1]^n and gives the
+coordinates the stage freezes the mean's values; `tell` tells evosax the folded samples as drawn
+(frozen coordinates included, so that CMA-ES's sigma does not collapse while a group waits) and
+puts the mean and SNES's stds back on the frozen coordinates. There is no temperature and no
+current point (docs/annealing.md). evosax is imported only when a strategy is first built.
 """
 from __future__ import annotations
 
@@ -38,15 +16,15 @@ from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax.typing import ArrayLike
 
-from mjx_infant.errors import UsageError
+from mjx_infant.control.params import Space
+from mjx_infant.errors import ConfigError, UsageError
 from mjx_infant.optim import anneal
+from mjx_infant.optim.strategy import Strategy, select
 
-# mode -> evosax.algorithms class
-MODES = {"cma_es": "CMA_ES", "snes": "SNES", "open_es": "Open_ES"}
-# ESState's fields with one entry per population slot (sharded over the devices; `shard`)
-PER_MEMBER = ("asked", "f", "aux", "best_x", "best_f", "best_aux")
+ALGORITHMS = {"cma_es": "CMA_ES", "snes": "SNES", "open_es": "Open_ES"}  # mode -> evosax.algorithms class
 
 
 class ESState(NamedTuple):
@@ -63,7 +41,7 @@ class ESState(NamedTuple):
     best_aux: Any = None  # those of each slot's best
 
 
-def require(mode: str) -> None:
+def _require(mode: str) -> None:
     """A one-line UsageError, naming the install extra, when evosax is missing."""
     try:
         import evosax  # noqa: F401
@@ -73,15 +51,15 @@ def require(mode: str) -> None:
 
 @functools.cache
 def _evosax(mode: str, pop_size: int, num_dims: int):
-    require(mode)
+    _require(mode)
     import optax
     from evosax import algorithms
 
-    cls = getattr(algorithms, MODES[mode])
+    cls = getattr(algorithms, ALGORITHMS[mode])
     # concrete constants even when first built inside a trace, so the cached object holds no tracer
     with jax.ensure_compile_time_eval():
         solution = jnp.zeros(num_dims)
-        if mode == "open_es":  # its std comes from a schedule; `Strategy` holds it at sigma0 in the state instead
+        if mode == "open_es":  # its std comes from a schedule; the adapter holds it at sigma0 in its state instead
             return cls(population_size=pop_size, solution=solution, std_schedule=optax.constant_schedule(1.0))
         return cls(population_size=pop_size, solution=solution)
 
@@ -97,19 +75,37 @@ def _whole(x: jax.Array) -> jax.Array:
 
 
 @dataclass(frozen=True)
-class Strategy:
+class EvolutionStrategy(Strategy):
     """An evosax strategy of `pop_size` members in [0, 1]^`num_dims`; static, hashable."""
 
     mode: str
     pop_size: int
     num_dims: int
 
+    modes = tuple(ALGORITHMS)
+    per_member = ("asked", "f", "aux", "best_x", "best_f", "best_aux")
+    has_current = False  # a generation is sampled afresh around the mean
+
     def __post_init__(self):
-        if self.mode not in MODES:
-            raise ValueError(f"mode must be one of {tuple(MODES)}, got {self.mode!r}")
-        if self.pop_size < 2 or (self.mode == "open_es" and self.pop_size % 2):
-            raise ValueError(f"{self.mode} needs a population of at least 2{' and even' * (self.mode == 'open_es')},"
-                             f" got {self.pop_size}")
+        if self.mode not in ALGORITHMS:
+            raise ValueError(f"mode must be one of {tuple(ALGORITHMS)}, got {self.mode!r}")
+
+    @classmethod
+    def check(cls, cfg) -> None:
+        if cfg.random_start:
+            raise ConfigError(f"anneal.random_start {list(cfg.random_start)} does not apply to anneal.mode={cfg.mode}: "
+                              "an evolution strategy starts from one mean")
+        if cfg.population < 2 or (cfg.mode == "open_es" and cfg.population % 2):
+            raise ConfigError(f"anneal.population {cfg.population}: anneal.mode={cfg.mode} needs at least 2"
+                              f"{' and an even number' if cfg.mode == 'open_es' else ''}")
+
+    @classmethod
+    def require(cls, cfg) -> None:
+        _require(cfg.mode)
+
+    @classmethod
+    def build(cls, cfg, space: Space) -> EvolutionStrategy:
+        return cls(mode=cfg.mode, pop_size=cfg.population, num_dims=space.size)
 
     @property
     def _es(self):
@@ -169,25 +165,25 @@ class Strategy:
         elif es.std.ndim:  # SNES's per-coordinate stds: the frozen ones wait as they were
             es = es.replace(std=jnp.where(tuned, es.std, state.es.std))
         better = (f_new < state.best_f) | (jnp.isnan(state.best_f) & ~jnp.isnan(f_new))
-        best_aux = None if aux_new is None else anneal._select(better, aux_new, state.best_aux)
+        best_aux = None if aux_new is None else select(better, aux_new, state.best_aux)
         return state._replace(es=es, f=f_new, aux=aux_new, best_x=jnp.where(better[:, None], proposals, state.best_x),
                               best_f=jnp.where(better, f_new, state.best_f), best_aux=best_aux,
                               iteration=state.iteration + 1, key=key)
 
-    @staticmethod
-    def recost(state: ESState, f: ArrayLike, best_f: ArrayLike) -> ESState:
+    def recost(self, state: ESState, f: ArrayLike, best_f: ArrayLike, restart: ArrayLike = False) -> ESState:
         """Replace the last generation's and the bests' costs after the objective's weights changed
-        (evosax ranks each generation afresh, so its own state needs no change)."""
+        (evosax ranks each generation afresh, so its own state needs no change). The bests are the
+        run's, so a stage's start (`restart`) keeps them."""
+        del restart
         return state._replace(f=jnp.broadcast_to(jnp.asarray(f, state.f.dtype), state.f.shape),
                               best_f=jnp.broadcast_to(jnp.asarray(best_f, state.f.dtype), state.f.shape))
-
-    @staticmethod
-    def best(state: ESState) -> tuple[jax.Array, jax.Array]:
-        """The population's best point (n,) and its cost (); NaN costs never win."""
-        i = anneal.Annealer.best_index(state.best_f)
-        return state.best_x[i], state.best_f[i]
 
     @staticmethod
     def step_size(state: ESState) -> jax.Array:
         """CMA-ES's sigma; the mean of SNES's per-coordinate stds; OpenAI-ES's std."""
         return jnp.mean(state.es.std)
+
+    def metrics(self, state: ESState, params: anneal.SAParams, groups: dict[str, np.ndarray]) -> dict[str, jax.Array]:
+        """The step size; temperature and acceptance NaN (no Metropolis test)."""
+        nan = jnp.float32(jnp.nan)
+        return {"temperature": nan, "sigma": self.step_size(state), "acceptance": nan}

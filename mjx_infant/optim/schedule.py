@@ -54,6 +54,11 @@ class ScheduleConfig:
     stages: Stages = Stages()
     ramp: int = param(10, lo=0, doc="iterations over which alpha moves to a new stage's value")
 
+    @property
+    def total(self) -> int:
+        """Iterations over the stages in `order`."""
+        return sum(getattr(self.stages, name).iterations for name in self.order)
+
     def check(self):
         if not self.order:
             raise ConfigError("order: at least one stage is needed")

@@ -1,0 +1,274 @@
+"""Developmental annealing as pure functions: `make(...)` gives `init(knobs)` and `chunk(state, knobs)`,
+a `lax.scan` over iterations that evaluates the whole population with one `vmap(rollout)` per
+iteration under the stage schedule, for the strategy `anneal.mode` names (`modes.MODES`).
+
+`make` bakes in only what fixes shapes and structure; every other number arrives as
+`DevelopKnobs`, so one compiled program serves every config that differs only in those numbers
+(`experiment.static_signature`). docs/annealing.md describes the protocol: re-costing from stored
+terms, each stage's fresh start, the paired noise and the race for the run's best.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_infant.config import param
+from mjx_infant.control import rollout
+from mjx_infant.control.knobs import ControlKnobs
+from mjx_infant.control.params import DEV_GROUPS, Space
+from mjx_infant.control.rollout import EpisodeConfig, Terms
+from mjx_infant.model.infant import Infant
+from mjx_infant.optim import anneal, objective, racing, schedule
+from mjx_infant.optim.modes import MODES
+from mjx_infant.optim.strategy import State, Strategy, best_index
+
+
+@dataclass(frozen=True)
+class AnnealConfig:
+    population: int = param(64, lo=1, doc="SA chains (or walkers, or tempering rungs, or an ES's samples)")
+    mode: str = param("walkers", choices=tuple(MODES), doc="the annealer's modes, or an evosax strategy (optim/es.py)")
+    seed: int = param(0, lo=0)
+    t0: float = param(1.0, lo=0, lo_open=True, doc="temperature where a stage's start finds no uphill move "
+                                                   "to set it from (in units of U)")
+    stage_accept: float = param(0.5, lo=0.0, lo_open=True, hi=0.99,
+                                doc="a stage starts at the T that accepts its median uphill move with this "
+                                    "probability (moves that fall left out)")
+    stage_cooling: float = param(0.1, lo=0.0, lo_open=True, hi=1.0,
+                                 doc="T at a stage's end over T at its start (geometric within the stage)")
+    sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
+    t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
+    sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
+    sigma_min: float = param(0.002, lo=0, lo_open=True, hi=1.0)
+    sigma_max: float = param(0.15, lo=0, lo_open=True, hi=1.0)
+    target_accept: float = param(0.3, lo=0.01, hi=0.99)
+    max_fall: float = param(0.3, lo=0.0, hi=1.0, doc="the step size shrinks while more than this share of the "
+                                                     "proposals from standing points fall (1: off)")
+    adapt_rate: float = param(0.3, lo=0.0, hi=1.0, doc="step-size adaptation rate (0: fixed)")
+    phase_step: float = param(0.5, lo=0.0, lo_open=True, hi=10.0,
+                              doc="the phases' step over the gains' (a phase's unit is one cycle)")
+    twist_step: float = param(1.0, lo=0.0, lo_open=True, hi=10.0, doc="the twist amplitude's step over the gains'")
+    jump: float = param(0.05, lo=0.0, hi=1.0, doc="probability that a proposal shifts a pair of limbs' phases by "
+                                                  "half a cycle (the moves between gaits; annealer modes)")
+    selection: float = param(0.0, lo=0.0, hi=100.0,
+                             doc="resample the chains toward their winners after each step, with weights "
+                                 "exp(-selection (U - min U) / T) (0: independent chains; chains only)")
+    ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
+    rungs: int = param(8, lo=1, doc="tempering: rungs per replica (the ladder spans ladder_ratio**(rungs-1))")
+    noise: str = param("paired", choices=("paired", "stored"),
+                       doc="paired: re-evaluate the current points under their proposals' keys; stored: not "
+                           "(the annealer's modes only)")
+    best_evals: int = param(4, lo=2, doc="fresh rollouts of the challenger and of the champion at every "
+                                         "iteration, on the same keys (racing: 2 x best_evals rollouts)")
+    initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
+    init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords; "
+                                                        "the annealer's modes only)")
+    random_start: tuple[str, ...] = param((), doc="parameter groups (as in schedule.stages.*.groups) whose start "
+                                          "each chain draws uniformly over their bounds (the annealer's modes only)")
+
+    def check(self):
+        MODES[self.mode].check(self)
+
+
+class DevelopKnobs(NamedTuple):
+    """Every number of a run that may change without changing a shape, as array leaves."""
+
+    key: jax.Array  # from anneal.seed
+    sa: anneal.SAParams
+    stage_cooling: jax.Array
+    sweeps: jax.Array
+    w: jax.Array  # eq. 20's alpha + beta = w
+    scales: objective.Scales
+    control: ControlKnobs
+    schedule: schedule.StageRow  # the per-iteration table, (total, ...)
+    x0: jax.Array  # (n,) unit-space start point
+    init_spread: jax.Array
+    random_start: jax.Array  # (n,) 1 where each chain's start is uniform over the box (anneal.random_start)
+
+
+class RunState(NamedTuple):
+    """The develop program's state: the optimiser's, and the race for the run's best."""
+
+    search: State
+    race: racing.Race
+
+    @property
+    def iteration(self) -> jax.Array:
+        return self.search.iteration
+
+
+class Development(NamedTuple):
+    """What `make` returns: pure functions plus the static pieces the job loop needs."""
+
+    init: Callable  # knobs -> RunState
+    chunk: Callable  # (state, knobs) -> (state, metrics of each iteration)
+    space: Space
+    schedule: schedule.Schedule
+    strategy: Strategy  # its `per_member` fields are sharded over the devices
+    steps_per_rollout: int
+    rollouts_per_iteration: int  # the search's (P, or 2P when paired) plus the race's 2K
+
+
+def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
+    """The annealer's settings of `cfg`; without a parameter space (a test function) every
+    coordinate takes the same step."""
+    f = jnp.float32
+    scale = np.ones(sp.size if sp else 1, np.float32)
+    if sp:
+        groups = _groups(sp)
+        scale[groups["phases"]] = cfg.phase_step
+        scale[groups["twist"]] = cfg.twist_step
+    return anneal.SAParams(t0=f(cfg.t0), cooling=f(1.0), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
+                           sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
+                           target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
+                           stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall), selection=f(cfg.selection),
+                           step_scale=jnp.asarray(scale), jump=f(cfg.jump))
+
+
+def _groups(sp: Space) -> dict[str, np.ndarray]:
+    """The parameter groups the metrics report on: every gain, the phases, the twist."""
+    gains = sp.group_mask(tuple(f"gains:{g}" for g in DEV_GROUPS)) > 0
+    return {"gains": gains, "phases": sp.group_mask(("gamma",)) > 0, "twist": sp.group_mask(("twist",)) > 0}
+
+
+def moved(x: jax.Array, x0: jax.Array, sp: Space) -> dict[str, jax.Array]:
+    """How far a point has moved from the start, per group: the largest change of a gain in
+    unit coordinates (a share of its bounds' log-span); the largest change of a phase *relative
+    to the left arm's* (limbs and torso), in cycles, wrapped to [0, 0.5] (a common shift of all
+    phases moves no gait); the twist amplitude's change in radians."""
+    g = _groups(sp)
+    phases = np.flatnonzero(g["phases"])
+    rel = lambda u: u[phases[1:]] - u[phases[0]]  # noqa: E731
+    d = jnp.mod(rel(x) - rel(x0), 1.0)
+    lo, hi = sp.config.twist_bounds
+    return {"gains": jnp.max(jnp.abs(x - x0)[np.flatnonzero(g["gains"])]),
+            "phases": jnp.max(jnp.minimum(d, 1.0 - d)),
+            "twist": jnp.abs(x - x0)[np.flatnonzero(g["twist"])[0]] * (hi - lo)}
+
+
+def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, sched: schedule.Schedule,
+         chunk_size: int, runs: int = 1) -> Development:
+    """The pure programs of one developmental run; its numbers come in as `DevelopKnobs`. `runs`:
+    how many runs the caller stacks on a leading axis (a sweep group), for the backend's buffers."""
+    strategy = MODES[a.mode].build(a, space)
+    P, K = a.population, a.best_evals
+    # without current points (an ES samples afresh) there is nothing to re-evaluate and no start to spread
+    paired = strategy.has_current and a.noise == "paired"
+    spread = strategy.has_current and (a.init_spread > 0 or bool(a.random_start))
+    run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
+    # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
+    # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
+    evaluate = jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None)))
+    steps = rollout.control_steps(infant, episode) * episode.control_substeps
+    groups = _groups(space)
+
+    def keys_at(key, it, count):  # one rollout key per member: the initial-state noise of iteration `it`
+        return jax.random.split(jax.random.fold_in(key, it), count)
+
+    def evaluate_at(x, keys, point, kn: DevelopKnobs):
+        g = kn.control._replace(reflex_extensor=kn.control.reflex_extensor * point.reflex,
+                                reflex_flexor=kn.control.reflex_flexor * point.reflex)
+        return evaluate(jax.vmap(space.from_unit)(x), keys, g).terms
+
+    def weights_at(point, kn: DevelopKnobs):
+        return objective.weights(point.alpha_fraction, point.eye, kn.w)
+
+    def race_round(x_a, x_b, key, it, point, kn):  # both points on the same K fresh keys, in one batch
+        keys = keys_at(key, it, K)
+        both = evaluate_at(jnp.concatenate([jnp.broadcast_to(x_a, (K, space.size)),
+                                            jnp.broadcast_to(x_b, (K, space.size))]),
+                           jnp.concatenate([keys, keys]), point, kn)
+        return jax.tree.map(lambda t: t[:K], both), jax.tree.map(lambda t: t[K:], both)
+
+    def init(kn: DevelopKnobs):
+        k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
+        point = schedule.lookup(kn.schedule, 0)
+        # the start point on 2K keys: the race's batch size, so no third batch size to compile
+        start_a, start_b = race_round(kn.x0, kn.x0, k_eval, 0, point, kn)
+        start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
+        race = racing.init(kn.x0, start, P)
+        if spread:  # static (experiment.static_signature): spread or not is a program's structure
+            x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (P, space.size)))
+            uniform = jax.random.uniform(jax.random.fold_in(k_start, 1), (P, space.size))
+            x = jnp.where(kn.random_start > 0, uniform, x)
+            terms = evaluate_at(x, keys_at(k_eval, 1, P), point, kn)
+        else:  # every chain starts at x0: one draw of its cost serves all (not P copies of one point)
+            x = kn.x0
+            terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), start)
+        f = objective.cost(terms, weights_at(point, kn), kn.scales)
+        return RunState(search=strategy.init(k_sa, x, f, kn.sa, aux0=terms), race=race)
+
+    def chunk(state: RunState, kn: DevelopKnobs):
+        rollout_key = jax.random.fold_in(kn.key, 1)  # initial-state noise: fold_in(iteration)
+        race_key = jax.random.fold_in(kn.key, 2)  # the race's rollouts, independent of the search
+
+        def step(run: RunState, _):
+            sa, race = run
+            it = sa.iteration
+            point = schedule.lookup(kn.schedule, it)
+            wt = weights_at(point, kn)
+            # a stage cools to stage_cooling of its start in its temperature steps, one every `sweeps` iterations
+            n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
+            sa_params = kn.sa._replace(cooling=kn.stage_cooling ** (1.0 / n_steps))
+            sa, proposals = strategy.ask(sa, sa_params, point.mask, restart=point.stage_start)
+            keys = keys_at(rollout_key, it, P)
+            if paired:  # the current points and their proposals under the same keys, in one batch
+                both = evaluate_at(jnp.concatenate([sa.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
+                sa = sa._replace(aux=jax.tree.map(lambda t: t[:P], both))
+                terms = jax.tree.map(lambda t: t[P:], both)
+            else:
+                terms = evaluate_at(proposals, keys, point, kn)
+            sa = strategy.recost(sa, objective.cost(sa.aux, wt, kn.scales), objective.cost(sa.best_aux, wt, kn.scales),
+                                 restart=point.stage_start)  # an annealer's bests are the stage's; the race's the run's
+            f_new = objective.cost(terms, wt, kn.scales)
+            valid = ~terms.fell & ~terms.nonfinite
+            standing = ~sa.aux.fell & ~sa.aux.nonfinite  # the current points' terms: fresh (paired) or stored
+            # a stage's temperature from the relief of its moves: U without the fall and blow-up penalties
+            def bare(t):
+                return objective.cost(t._replace(fell=jnp.zeros_like(t.fell), nonfinite=jnp.zeros_like(t.nonfinite)),
+                                      wt, kn.scales)
+
+            df = bare(terms) - bare(sa.aux)
+            cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
+            sa = strategy.tell(sa, proposals, f_new, sa_params, restart=point.stage_start, cool=cool,
+                               aux_new=terms, valid=valid, standing=standing, df=df)
+            index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
+            t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
+            coef = objective.coefficients(wt, kn.scales)
+            race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it)
+            row = _metrics(it, point, wt, strategy.metrics(sa, sa_params, groups), sa, f_new, terms, race, coef,
+                           kn.x0, space)
+            return RunState(sa, race), row
+
+        return jax.lax.scan(step, state, None, length=chunk_size)
+
+    return Development(init=init, chunk=chunk, space=space, schedule=sched, strategy=strategy,
+                       steps_per_rollout=steps, rollouts_per_iteration=P * (1 + paired) + 2 * K)
+
+
+def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
+    """One iteration's row: the strategy's `search` metrics among the rest. `best_*` is the race's
+    champion (means over its fresh rollouts); `draw_best_*` the population's lowest single draw;
+    `current_U_mean` the current points' (an ES: the last generation's) mean U."""
+    draw = best_index(sa.best_f)
+    mean, std = racing.stats(race, coef)
+    out = {
+        "iteration": it, "stage": point.stage, "alpha": wt.alpha, "beta": wt.beta, "eye_weight": wt.eye, **search,
+        "best_U_mean": mean, "best_U_std": std, "best_count": race.count, "best_stage": race.stage,
+        "best_crowned": race.crowned, "best_x": race.point,
+        **{f"moved_{g}": v for g, v in moved(race.point, x0, space).items()},
+        "draw_best_U": sa.best_f[draw], "draw_best_chain": draw,
+        "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
+        "current_U_mean": jnp.mean(sa.f),
+    }
+    for name, leaf in zip(Terms._fields, terms):
+        leaf = leaf.astype(jnp.float32)
+        out[f"{name}_mean"] = jnp.mean(leaf)
+        out[f"{name}_min"] = jnp.min(leaf)
+        out[f"{name}_max"] = jnp.max(leaf)
+    for name, leaf in zip(Terms._fields, racing.mean_terms(race)):
+        out[f"best_{name}"] = leaf  # the champion's mean terms (fell, nonfinite: shares of its rollouts)
+    return out

@@ -1,0 +1,99 @@
+"""What every optimiser of the develop program provides (`modes.MODES` maps `anneal.mode` to one).
+
+As in evosax, a strategy object holds only static things (sizes, the box's geometry), so it is
+hashable and jits as a static argument; its state is a PyTree and `init / ask / tell / recost`
+are pure functions of it. Each strategy also validates its own config keys (`check`), says which
+state fields are per member (sharded over the devices) and reports its own metrics.
+"""
+from __future__ import annotations
+
+import abc
+from typing import Any, ClassVar, Protocol
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.typing import ArrayLike
+
+from mjx_infant.control.params import Space
+
+
+class State(Protocol):
+    """The fields of a strategy's state that the develop program reads, one entry per member."""
+
+    f: jax.Array  # (P,) the current points' costs (an ES: the last generation's)
+    best_x: jax.Array  # (P, n) the best point each member has held
+    best_f: jax.Array  # (P,) its cost
+    iteration: jax.Array  # () int32, completed tells
+    aux: Any  # (P, ...) the objective terms behind `f`
+    best_aux: Any  # those behind `best_f`
+
+
+class Strategy(abc.ABC):
+    """P members in [0, 1]^n, asked for points and told their costs. `cfg` below is the config's
+    `anneal` section, a `development.AnnealConfig` (not imported: that module imports the strategies)."""
+
+    modes: ClassVar[tuple[str, ...]]  # the `anneal.mode` values it runs
+    per_member: ClassVar[tuple[str, ...]]  # state fields with one entry per member (split over the devices)
+    # the state's `x` holds each member's current point, which its proposal is compared with: the caller
+    # may re-evaluate it (anneal.noise: paired) and start each member at its own (anneal.init_spread)
+    has_current: ClassVar[bool]
+
+    @classmethod
+    @abc.abstractmethod
+    def check(cls, cfg) -> None:
+        """Raise ConfigError, naming the `anneal.*` key, where `cfg` does not suit this strategy."""
+
+    @classmethod
+    def require(cls, cfg) -> None:
+        """Raise UsageError where a package this strategy needs is missing (before a run folder is made)."""
+
+    @classmethod
+    @abc.abstractmethod
+    def build(cls, cfg, space: Space) -> Strategy:
+        """The strategy `cfg` asks for, on the parameter space `space`."""
+
+    @abc.abstractmethod
+    def init(self, key: jax.Array, x0: ArrayLike, f0: ArrayLike, params: Any, aux0: Any = None) -> State:
+        """Start from x0 ((n,), or (P, n) where `has_current`) with costs f0 and terms aux0."""
+
+    @abc.abstractmethod
+    def ask(self, state: State, params: Any, mask: ArrayLike | None = None,
+            restart: ArrayLike = False) -> tuple[State, jax.Array]:
+        """(state, (P, n) points to evaluate); entries where `mask` is 0 do not move. `restart`: a stage starts."""
+
+    @abc.abstractmethod
+    def tell(self, state: State, proposals: ArrayLike, f_new: ArrayLike, params: Any,
+             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
+             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
+             df: ArrayLike | None = None) -> State:
+        """The state after the points `ask` gave cost `f_new` (terms `aux_new`). `cool`: a temperature
+        step; `valid`/`standing`: the proposals/current points that did not fall; `df`: the uphill
+        differences a stage's temperature is set from (a strategy ignores what it has no use for)."""
+
+    @abc.abstractmethod
+    def recost(self, state: State, f: ArrayLike, best_f: ArrayLike, restart: ArrayLike = False) -> State:
+        """The state with `f` and `best_f` recomputed under new weights; `restart` (a stage's start):
+        a strategy whose bests are per stage resets them."""
+
+    @abc.abstractmethod
+    def metrics(self, state: State, params: Any, groups: dict[str, np.ndarray]) -> dict[str, jax.Array]:
+        """This iteration's scalars of the search (`temperature`, `sigma`, `acceptance`, ...);
+        `groups`: named (n,) coordinate masks to report step sizes on."""
+
+    @staticmethod
+    def best(state: State) -> tuple[jax.Array, jax.Array]:
+        """The population's best point (n,) and its cost (); NaN costs never win."""
+        i = best_index(state.best_f)
+        return state.best_x[i], state.best_f[i]
+
+
+def best_index(best_f: ArrayLike) -> jax.Array:
+    """The index of the lowest non-NaN cost (0 when all are NaN)."""
+    best_f = jnp.asarray(best_f)
+    return jnp.argmin(jnp.where(jnp.isnan(best_f), jnp.inf, best_f))
+
+
+def select(mask: jax.Array, a: Any, b: Any) -> Any:
+    """Per member: a where mask, else b (PyTrees of leaves of shape (P, ...))."""
+    return jax.tree.map(lambda u, v: jnp.where(mask.reshape(mask.shape + (1,) * (u.ndim - 1)), u, v), a, b)
