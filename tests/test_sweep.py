@@ -86,7 +86,9 @@ def test_a_committed_study_is_one_program_of_arms_by_at_least_8_seeds(path):
     assert all(len(s) >= 8 for s in seeds.values()) and len(set(map(frozenset, seeds.values()))) == 1
     assert len({c.anneal.population * sum(getattr(c.schedule.stages, st).iterations for st in c.schedule.order)
                 for c in cfgs}) == 1  # every arm the same budget
-    assert all(not c.anneal.initial for c in cfgs)  # every arm starts untrained
+    # every arm starts from one untrained robot: the middle of every bound, or a committed untrained start
+    assert len({c.anneal.initial for c in cfgs}) == 1
+    assert all(not c.anneal.initial or Path(c.anneal.initial).name.startswith("untrained") for c in cfgs)
 
 
 def test_numeric_keys_do_not_change_the_program():
