@@ -178,8 +178,9 @@ def read_file(path: str | Path, what: str, fmt: str) -> Any:
 
 def read_yaml(path: str | Path) -> dict:
     data = read_file(path, "config file", "YAML")
-    if data is None:
-        return {}
+    if data is None:  # an empty file would run every default, a long job the user did not ask for
+        raise ConfigError(f"config file {path} is empty: name at least one section, or give no config file "
+                          "to run on the defaults")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: a config file is a mapping of sections, got {type(data).__name__}")
     return data

@@ -40,6 +40,33 @@ def test_a_non_finite_number_is_refused_naming_the_key(override, key):
         experiment.load(None, [override])
 
 
+def test_an_empty_config_file_is_refused_not_run_on_the_defaults(tmp_path):
+    for text in ("", "# only a comment\n"):
+        path = tmp_path / "empty.yaml"
+        path.write_text(text)
+        with pytest.raises(ConfigError, match=f"config file {path} is empty"):
+            experiment.load(path)
+    assert experiment.load(None).anneal.population == 64  # no file at all is the defaults, as documented
+
+
+def test_a_population_of_one_is_refused_naming_the_key():
+    with pytest.raises(ConfigError, match="anneal.population"):
+        experiment.load(None, ["anneal.population=1"])
+
+
+def test_a_metrics_log_cut_at_its_last_line_is_read_with_a_warning(tmp_path):
+    run = RunFolder(tmp_path / "run")
+    run.path.mkdir()
+    rows = [{"iteration": i, "best_U_mean": 1.0 / (i + 1)} for i in range(3)]
+    text = "".join(json.dumps(r) + "\n" for r in rows)
+    run.metrics_file.write_text(text + '{"iteration": 3, "best_U')  # what a kill -9 mid-write leaves
+    with pytest.warns(UserWarning, match=r"metrics.jsonl: its last line \(4\) is cut short.*the 3 rows before it"):
+        assert run.metrics() == rows
+    run.metrics_file.write_text(text.replace('{"iteration": 1', 'garbage {"iteration": 1', 1))
+    with pytest.raises(UsageError, match=r"metrics.jsonl: line 2 is not JSON"):
+        run.metrics()
+
+
 def test_a_non_finite_number_in_a_file_names_the_file(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("floor:\n  damping: .nan\n")

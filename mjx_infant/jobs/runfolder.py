@@ -14,6 +14,7 @@ import json
 import os
 import shutil
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,7 +29,23 @@ LOCK = "job.lock"  # in a run folder and in a sweep folder
 
 
 def read_jsonl(path: Path) -> list[dict]:
-    return [json.loads(line) for line in Path(path).read_text().splitlines() if line]
+    """The rows of a JSON-lines file. A last line cut short (no newline after it: a job killed while
+    writing it, or a full disk) is left out with a warning; any other line that does not parse is a
+    UsageError naming the file and the line."""
+    lines = Path(path).read_text().split("\n")
+    rows = []
+    for i, line in enumerate(lines):
+        if not line:
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError as e:
+            if i == len(lines) - 1:
+                warnings.warn(f"{path}: its last line ({i + 1}) is cut short, as a killed job or a full disk leaves it; "
+                              f"read the {len(rows)} rows before it", stacklevel=2)
+                break
+            raise UsageError(f"{path}: line {i + 1} is not JSON ({e.msg}); the file is damaged") from None
+    return rows
 
 
 def _write_atomic(path: Path, text: str) -> None:

@@ -29,7 +29,7 @@ from mjx_infant.optim.strategy import State, Strategy, best_index
 
 @dataclass(frozen=True)
 class AnnealConfig:
-    population: int = param(64, lo=1, doc="SA chains (or walkers, or tempering rungs, or an ES's samples)")
+    population: int = param(64, lo=2, doc="SA chains (or walkers, or tempering rungs, or an ES's samples); every mode compares members")
     mode: str = param("walkers", choices=tuple(MODES), doc="the annealer's modes, or an evosax strategy (optim/es.py)")
     seed: int = param(0, lo=0)
     t0: float = param(1.0, lo=0, lo_open=True, doc="temperature where a stage's start finds no uphill move "

@@ -95,9 +95,8 @@ class EvolutionStrategy(Strategy):
         if cfg.random_start:
             raise ConfigError(f"anneal.random_start {list(cfg.random_start)} does not apply to anneal.mode={cfg.mode}: "
                               "an evolution strategy starts from one mean")
-        if cfg.population < 2 or (cfg.mode == "open_es" and cfg.population % 2):
-            raise ConfigError(f"anneal.population {cfg.population}: anneal.mode={cfg.mode} needs at least 2"
-                              f"{' and an even number' if cfg.mode == 'open_es' else ''}")
+        if cfg.mode == "open_es" and cfg.population % 2:  # antithetic pairs
+            raise ConfigError(f"anneal.population {cfg.population}: anneal.mode=open_es needs an even number")
 
     @classmethod
     def require(cls, cfg) -> None:
