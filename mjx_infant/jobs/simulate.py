@@ -29,16 +29,19 @@ class Simulator(NamedTuple):
 
     def one(self, params: Params, seed: int = 0) -> tuple[dict, dict]:
         """(terms as Python scalars, traces as numpy arrays) of one rollout from key `seed`."""
-        res = self.programs[0](params, jax.random.key(seed), self.knobs)
-        return ({k: np.asarray(v).item() for k, v in res.terms._asdict().items()},
-                {} if res.traces is None else {k: np.asarray(v) for k, v in res.traces._asdict().items()})
+        terms, traces = _on_host(self.programs[0](params, jax.random.key(seed), self.knobs))
+        return {k: v.item() for k, v in terms.items()}, traces
 
     def many(self, params: Params, keys: jax.Array) -> tuple[dict, dict]:
         """(terms, traces) as numpy arrays with a leading batch axis: `params` stacked on one, one
         rollout key per entry."""
-        res = self.programs[1](params, keys, self.knobs)
-        return ({k: np.asarray(v) for k, v in res.terms._asdict().items()},
-                {} if res.traces is None else {k: np.asarray(v) for k, v in res.traces._asdict().items()})
+        return _on_host(self.programs[1](params, keys, self.knobs))
+
+
+def _on_host(res: rollout.Result) -> tuple[dict, dict]:
+    """A rollout's terms and traces ({} without traces) as dicts of numpy arrays."""
+    return ({k: np.asarray(v) for k, v in res.terms._asdict().items()},
+            {} if res.traces is None else {k: np.asarray(v) for k, v in res.traces._asdict().items()})
 
 
 def simulator(cfg: experiment.Config, seconds: float | None = None, traces: bool = False, worlds: int = 1,
