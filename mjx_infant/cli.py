@@ -1,6 +1,7 @@
 """The `mjx-infant` command line. It owns its process: it picks the headless renderer, keeps
-orbax's per-save log lines and MJX's optional-backend notice off the terminal, and prints a
-`ConfigError` or `UsageError` as one line with exit status 2."""
+orbax's per-save log lines and MJX's optional-backend notice off the terminal, remembers a Ctrl-C
+that arrives while a job starts (`jobs.interrupts`), and prints a `ConfigError` or `UsageError`
+as one line with exit status 2 (out of memory too; Ctrl-C: one line, status 130)."""
 from __future__ import annotations
 
 import argparse
@@ -14,6 +15,7 @@ import sys
 from pathlib import Path
 
 from mjx_infant.errors import ConfigError, UsageError
+from mjx_infant.jobs import interrupts
 
 
 def default_gl() -> None:
@@ -27,6 +29,9 @@ def default_gl() -> None:
 def _own_process() -> None:
     default_gl()
     logging.getLogger("absl").setLevel(logging.WARNING)  # orbax logs every save at INFO
+    # a failed save's tasks are collected at exit as "Task exception was never retrieved", after the
+    # job log has the error (jobs/checkpoint.py); asyncio serves only orbax here
+    logging.getLogger("asyncio").setLevel(logging.CRITICAL)
     with contextlib.redirect_stdout(io.StringIO()):  # "Failed to import warp" without warp-lang: expected
         import mujoco.mjx  # noqa: F401
 
@@ -100,8 +105,9 @@ def cmd_resume(args) -> int:
 
     _join(args)
     if runfolder.is_sweep(args.run_dir):
-        return sweep.resume(args.run_dir, args.max_iterations, after_group=sweep_summary.write)
-    return develop.resume(args.run_dir, args.max_iterations)
+        return sweep.resume(args.run_dir, args.max_iterations, after_group=sweep_summary.write,
+                            accept_changes=args.accept_changes)
+    return develop.resume(args.run_dir, args.max_iterations, accept_changes=args.accept_changes)
 
 
 def cmd_sweep(args) -> int:
@@ -234,6 +240,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("run_dir", help="a run folder or a sweep folder")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N",
                    help="stop (resumably) after about N more iterations, at a chunk boundary")
+    p.add_argument("--accept-changes", action="store_true",
+                   help="go on although config.yaml (its numbers, not its shapes) or the code changed since the run "
+                        "started; the changes are recorded in job.log and fingerprint.json")
     _distributed_args(p)
     p.set_defaults(func=cmd_resume)
 
@@ -283,12 +292,29 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if any(b < 1 for b in getattr(args, "batch", [1])) or getattr(args, "steps", 1) < 1:
         parser.error("--batch and --steps must be positive")
-    _own_process()
     try:
+        interrupts.install()
+        _own_process()
         return args.func(args)
     except (ConfigError, UsageError) as e:
         print(f"mjx-infant: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # before a job's own handler is set (imports, compiling), or a second Ctrl-C
+        print("mjx-infant: interrupted; what the job had saved stays", file=sys.stderr)
+        return 130
+    except Exception as e:
+        if not _out_of_memory(e):
+            raise
+        first = next((line for line in str(e).splitlines() if line.strip()), type(e).__name__)
+        print(f"mjx-infant: error: out of memory ({first[:200]}); lower anneal.population, episode.seconds or the "
+              "points per sweep group", file=sys.stderr)
+        return 2
+
+
+def _out_of_memory(e: BaseException) -> bool:
+    """Whether XLA or numpy ran out of memory (XLA raises its runtime error, not MemoryError)."""
+    return isinstance(e, MemoryError) or (type(e).__name__ in ("XlaRuntimeError", "JaxRuntimeError")
+                                          and "RESOURCE_EXHAUSTED" in str(e))
 
 
 if __name__ == "__main__":

@@ -121,7 +121,7 @@ def space(cfg: Config) -> Space:
 # key names itself and everything under it. Configs that agree on every other key
 # (`static_signature`) share one program.
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.sweeps", "anneal.t_min",
-           "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_max", "anneal.target_accept", "anneal.max_fall", "anneal.adapt_rate",
+           "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_fall_min", "anneal.sigma_max", "anneal.target_accept", "anneal.max_fall", "anneal.adapt_rate",
            "anneal.phase_step", "anneal.twist_step", "anneal.jump", "anneal.selection", "anneal.initial",
            "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
 

@@ -12,3 +12,9 @@ def infant():
     """The default infant on MJX's JAX backend (the tests of MJX physics and of touch from its
     contact slots), built once per session (building compiles the model twice)."""
     return mjx_infant.build(mjx_infant.load(None, ["sim.impl=jax"]))
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    """A persistent compilation cache for a module's develop jobs."""
+    return str(tmp_path_factory.mktemp("jax-cache"))

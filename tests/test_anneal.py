@@ -323,9 +323,9 @@ def test_circular_coordinates_wrap_and_gait_moves_shift_half_a_cycle():
 
 
 def test_step_size_shrinks_while_steps_from_standing_points_fall():
-    """s = acceptance - target, or -1 where the share f of the standing points' steps that fell
-    exceeds max_fall: a population whose steps are all accepted but mostly fall shrinks its step
-    at the full rate; falls from points that had fallen already do not count."""
+    """s = acceptance - target, or -f / max_fall where the share f of the standing points' steps
+    that fell exceeds max_fall: a population whose steps are all accepted but mostly fall shrinks
+    its step in proportion to the falls; falls from points that had fallen already do not count."""
     P, rate = 10, 0.5
     annealer = Walkers(pop_size=P, num_dims=2)
     params = params_for(annealer, sigma0=0.1, adapt_rate=rate, target_accept=0.3, max_fall=0.3, sigma_max=1.0)
@@ -339,12 +339,40 @@ def test_step_size_shrinks_while_steps_from_standing_points_fall():
         return float(out.sigma[0])
 
     six_fell = np.arange(P) >= 4
-    assert sigma(~six_fell, np.ones(P, bool)) == pytest.approx(0.1 * np.exp(-rate), rel=1e-5)
+    assert sigma(~six_fell, np.ones(P, bool)) == pytest.approx(0.1 * np.exp(-rate * 0.6 / 0.3), rel=1e-5)
+    assert sigma(np.zeros(P, bool), np.ones(P, bool)) == pytest.approx(0.1 * np.exp(-rate / 0.3), rel=1e-5)
     # the six came from fallen points: no fall counts, the acceptance rules (1 - 0.3)
     assert sigma(~six_fell, ~six_fell) == pytest.approx(0.1 * np.exp(rate * 0.7), rel=1e-5)
     # two of the ten standing points' steps fell: 0.2 <= max_fall, the acceptance rules
     two_fell = np.arange(P) >= 8
     assert sigma(~two_fell, np.ones(P, bool)) == pytest.approx(0.1 * np.exp(rate * 0.7), rel=1e-5)
+
+
+def test_falls_take_the_step_below_sigma_min_and_acceptance_lifts_it_back_gradually():
+    """Falls shrink the step to sigma_fall_min, below the acceptance rule's floor sigma_min (a
+    knife-edged basin); once they stop, acceptance grows it at its own rate from there, and a
+    low acceptance stops shrinking it where it is; above sigma_min, sigma_min is the floor."""
+    P, rate = 4, 0.5
+    annealer = Walkers(pop_size=P, num_dims=2)
+    params = params_for(annealer, sigma0=0.01, sigma_min=0.01, sigma_fall_min=0.001, adapt_rate=rate,
+                        target_accept=0.3, max_fall=0.3, sigma_max=1.0)
+    state = init(annealer, jax.random.key(2), jnp.full(2, 0.5), jnp.full(P, 10.0), params)
+    standing = jnp.ones(P, bool)
+
+    def step(state, cost, valid):
+        state, x_new = ask(annealer, state, params)
+        return tell(annealer, state, x_new, jnp.full(P, cost), params, False, False, None, jnp.asarray(valid), standing)
+
+    s = state
+    for _ in range(3):  # every step falls: 0.01 e^{-5/3} = 0.0019, then the floor 0.001
+        s = step(s, 0.0, np.zeros(P, bool))
+    np.testing.assert_allclose(s.sigma, 0.001, rtol=1e-5)
+    up = step(s, 0.0, np.ones(P, bool))  # all accepted, none fell: e^{0.5 * 0.7}, not back to 0.01
+    np.testing.assert_allclose(up.sigma, 0.001 * np.exp(rate * 0.7), rtol=1e-5)
+    stuck = step(up, 1e9, np.ones(P, bool))  # none accepted: no shrink below where it is
+    np.testing.assert_allclose(stuck.sigma, up.sigma, rtol=1e-6)
+    high = s._replace(sigma=jnp.full(P, 0.0105))
+    np.testing.assert_allclose(step(high, 1e9, np.ones(P, bool)).sigma, 0.01, rtol=1e-6)
 
 
 def test_step_scale_gives_each_coordinate_its_step():

@@ -275,8 +275,7 @@ def test_a_stale_lock_is_cleared_and_a_lock_is_released(tmp_path):
     path = _lock(folder, int(dead.stdout))  # that process has exited: the lock is stale
     with lock.held([(path, folder)]):
         assert json.loads(path.read_text())["pid"] == os.getpid()
-        with pytest.raises(UsageError, match=f"in use by process {os.getpid()}"):
-            lock.acquire(path, folder)  # one lock per folder, even within one process
+        assert lock.acquire(path, folder) is False  # its holder again: re-entrant, the outer holder keeps it
     assert not path.exists()
     path.write_text("")  # a process killed between creating and writing its lock
     os.utime(path, (0, 0))

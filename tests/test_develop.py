@@ -18,52 +18,8 @@ import pytest
 
 from mjx_infant import ConfigError, cli
 
-ROOT = Path(__file__).parents[1]
-# 4 chains, 0.6 s episodes, 4 stages x 2 iterations, a chunk of 2, a checkpoint every 2.
-TINY = ["anneal.population=4", "episode.seconds=0.6", "schedule.stages.tones.iterations=2",
-        "schedule.stages.primitive.iterations=2", "schedule.stages.efficient.iterations=2",
-        "schedule.stages.bipedal.iterations=2", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"]
-
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("jax-cache"))
-
-
-# Per engine, what it runs on top of TINY.
-ENGINE_SETS = {"auto": [], "c": [], "jax": ["episode.seconds=0.2"]}
-
-
-def _sets(cache, engine):
-    return TINY + ENGINE_SETS[engine] + [f"run.compile_cache={cache}", f"sim.impl={engine}"]
-
-
-def _cmd(*args, cache, engine="auto"):
-    sets = [a for s in _sets(cache, engine) for a in ("--set", s)]
-    return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *( [str(ROOT / "configs/quick.yaml")] + sets
-            if args[0] == "develop" else []), *args[1:]]
-
-
-def _run(*args, cache, engine="auto", check=True):
-    out = subprocess.run(_cmd(*args, cache=cache, engine=engine), cwd=ROOT, capture_output=True, text=True, timeout=600)
-    if check and out.returncode != 0:
-        raise AssertionError(f"{args} exited {out.returncode}:\n{out.stderr[-3000:]}")
-    return out
-
-
-def _results(run):
-    summary = json.loads((run / "summary.json").read_text())
-    metrics = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
-    return summary, metrics
-
-
-def _same(a, b):
-    (sa, ma), (sb, mb) = _results(a), _results(b)
-    assert [m["iteration"] for m in mb] == list(range(8))  # no iteration repeated or lost
-    assert ma == mb  # every metric of every iteration, bit for bit (JSON keeps full float precision)
-    for k in ("best_U_mean", "best_terms", "best_params", "iterations_done", "finished"):
-        assert sa[k] == sb[k], k
-    assert (a / "best_params.json").read_text() == (b / "best_params.json").read_text()
+from tiny_runs import ROOT, TINY  # noqa: E402
+from tiny_runs import cmd as _cmd, run as _run, results as _results, same as _same, sets as _sets  # noqa: E402
 
 
 @pytest.fixture(scope="module")

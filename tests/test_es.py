@@ -136,11 +136,6 @@ def _develop(run, mode, cache, *extra):
     assert cli.main(argv + [a for s in sets for a in ("--set", s)] + list(extra)) == 0
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("jax-cache"))
-
-
 @pytest.fixture(scope="module", params=MODES)
 def reference(request, tmp_path_factory, cache):
     run = tmp_path_factory.mktemp(request.param) / "run"

@@ -5,13 +5,19 @@ stored objective terms, bests) and a small JSON `meta` (iteration, stage, wall t
 orbax writes each step to a temporary folder and renames it when complete, so a job killed mid-save
 leaves no half step behind; a step that is committed but unreadable (a disk error, a truncated
 file) is reported and the previous one is used. A save that fails (a full or read-only disk) is a
-one-line `UsageError`; the steps saved before it stay as they were. The full errors go to the
-run's log file.
+one-line `UsageError`; the steps saved before it stay as they were. The full errors, and what
+orbax's threads log while saving, go to the run's log file (to the terminal when it cannot be
+written).
 """
 from __future__ import annotations
 
+import contextlib
+import io
+import logging
+import os
 import shutil
 import sys
+import tempfile
 import time
 import traceback
 from pathlib import Path
@@ -29,6 +35,51 @@ def _brief(e: BaseException) -> str:
     return f"{type(e).__name__}: {first[:160]}" if first else type(e).__name__
 
 
+@contextlib.contextmanager
+def _captured():
+    """Collects what orbax and TensorStore say while a step is written (absl log records from
+    their threads, tracebacks of callbacks printed on stderr), for the job log rather than the
+    terminal."""
+    buffer = io.StringIO()
+    handler = logging.StreamHandler(buffer)
+    absl = logging.getLogger("absl")
+    propagate = absl.propagate
+    absl.addHandler(handler)
+    absl.propagate = False
+    native = _NativeStderr()  # TensorStore's threads print some tracebacks on file descriptor 2 itself
+    try:
+        with contextlib.redirect_stderr(buffer):
+            yield buffer
+    finally:
+        buffer.write(native.release())
+        absl.removeHandler(handler)
+        absl.propagate = propagate
+
+
+class _NativeStderr:
+    """File descriptor 2 sent to a temporary file until `release()`, which returns what was
+    written there; a no-op where no temporary file can be made (then it stays on the terminal)."""
+
+    def __init__(self):
+        try:
+            sys.stderr.flush()
+            self._file = tempfile.TemporaryFile()
+            self._saved = os.dup(2)
+            os.dup2(self._file.fileno(), 2)
+        except OSError:
+            self._file = None
+
+    def release(self) -> str:
+        if self._file is None:
+            return ""
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._file.seek(0)
+        text = self._file.read().decode(errors="replace")
+        self._file.close()
+        return text
+
+
 class Checkpoints:
     def __init__(self, directory: str | Path, broken: str | Path, log: str | Path, keep: int = 3):
         """`broken`: where an unreadable step is moved (kept for inspection, never deleted); `log`:
@@ -43,21 +94,29 @@ class Checkpoints:
             raise UsageError(f"cannot use the checkpoint folder {self.directory}: {_brief(e)}") from None
 
     def save(self, step: int, state, meta: dict) -> None:
-        try:
-            self._manager.save(step, args=ocp.args.Composite(state=ocp.args.StandardSave(state),
-                                                             meta=ocp.args.JsonSave(meta)), force=True)
-            self._manager.wait_until_finished()
-        except Exception as e:  # noqa: BLE001 - orbax and TensorStore wrap OS errors in their own types
-            append_log(self.log, f"saving checkpoint step {step} in {self.directory} failed:\n"
-                       + "".join(traceback.format_exception(e)))
+        with _captured() as noise:
             try:
-                kept = [s for s in self.steps() if s < step]
-            except Exception:  # noqa: BLE001 - the listing itself may fail on a broken disk
-                kept = []
-            last = f"the last saved step is {kept[-1]}" if kept else "no earlier step was saved"
-            raise UsageError(f"could not save checkpoint step {step} in {self.directory} ({_brief(e)}; "
-                             f"details in {self.log}); {last}, and the run resumes from it once the disk "
-                             "has room and can be written") from None
+                self._manager.save(step, args=ocp.args.Composite(state=ocp.args.StandardSave(state),
+                                                                 meta=ocp.args.JsonSave(meta)), force=True)
+                self._manager.wait_until_finished()
+                error = None
+            except Exception as e:  # noqa: BLE001 - orbax and TensorStore wrap OS errors in their own types
+                error = e
+        if error is None:
+            if noise.getvalue():
+                append_log(self.log, f"while saving checkpoint step {step} in {self.directory}:\n{noise.getvalue()}")
+            return
+        logged = append_log(self.log, f"saving checkpoint step {step} in {self.directory} failed:\n{noise.getvalue()}"
+                            + "".join(traceback.format_exception(error)))
+        try:
+            kept = [s for s in self.steps() if s < step]
+        except Exception:  # noqa: BLE001 - the listing itself may fail on a broken disk
+            kept = []
+        then = (f"the last saved step is {kept[-1]}: `mjx-infant resume {self.directory.parent}` goes on from it"
+                if kept else "nothing was saved yet: the same command starts the run again from iteration 0")
+        raise UsageError(f"could not save checkpoint step {step} in {self.directory} ({_brief(error)}; details "
+                         f"{f'in {self.log}' if logged else 'above'}); {then} once the disk has room and can "
+                         "be written") from None
 
     def steps(self) -> list[int]:
         return sorted(self._manager.all_steps())

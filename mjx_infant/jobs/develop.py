@@ -4,10 +4,14 @@ stage schedule by the loop in `loop`, with the hooks of `hooks`.
 Resumption is exact: the job only ever stops at a chunk boundary after saving (SIGINT/SIGTERM
 finish the chunk in flight, save and exit), a hard kill loses at most the iterations since the last
 checkpoint, and on resume the metrics log is cut back to the checkpoint's iteration before the
-same chunks are replayed, so it neither repeats nor loses an iteration.
+same chunks are replayed, so it neither repeats nor loses an iteration. A metrics log that holds
+fewer rows than the newest checkpoint's iteration (damaged, cut or deleted) resumes from the
+newest checkpoint it still reaches, which replays the missing rows exactly, or is refused. A
+resume checks the folder's fingerprint first (`fingerprint`): a changed config or code is refused.
 """
 from __future__ import annotations
 
+import shutil
 import signal
 import sys
 import time
@@ -20,7 +24,7 @@ from tqdm import tqdm
 
 from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
-from mjx_infant.jobs import hooks, lock, loop, processes
+from mjx_infant.jobs import fingerprint, hooks, lock, loop, processes
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.runfolder import RunFolder, check_new
 from mjx_infant.optim import programs, shard
@@ -50,20 +54,29 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
     # Several processes need one name; without --run-dir the primary's clock picks it.
     stamp = processes.broadcast_text(time.strftime("%Y%m%d-%H%M%S"))
     folder = RunFolder(Path(run_dir) if run_dir else Path("runs") / f"{name}-{stamp}")
+    new = not folder.path.exists()
     with lock.held([(folder.lock_file, folder.path)]):
         check_new(folder.path, overwrite, "run")
         if processes.is_primary():
             _writing(folder, folder.prepare, cfg)
         processes.barrier("prepared")
-        return _run_group([folder], fresh=True, max_iterations=max_iterations)
+        try:
+            return _run_group([folder], fresh=True, max_iterations=max_iterations)
+        except BaseException:
+            # a run that stopped before its first iteration was saved (out of memory, a population the
+            # devices cannot split) leaves nothing worth resuming: the folder it made goes, so the retry
+            # needs no --overwrite
+            if new and processes.is_primary() and max(folder.checkpoint_steps(), default=0) == 0:
+                shutil.rmtree(folder.path, ignore_errors=True)
+            raise
 
 
-def resume(run_dir: str, max_iterations: int | None = None) -> int:
+def resume(run_dir: str, max_iterations: int | None = None, accept_changes: bool = False) -> int:
     folder = RunFolder(run_dir)
     if folder.failed():
         raise UsageError(f"run {folder.path} failed: {folder.summary().get('reason', '?')}. Fix its config and start "
                          "it again with `mjx-infant develop CONFIG --run-dir ... --overwrite`")
-    return run_group([folder.path], fresh=False, max_iterations=max_iterations)
+    return run_group([folder.path], fresh=False, max_iterations=max_iterations, accept_changes=accept_changes)
 
 
 def _writing(folder: RunFolder, write, *args):
@@ -79,17 +92,35 @@ def _stack(trees: list):
     return jax.tree.map(lambda *xs: jnp.stack(xs), *trees)
 
 
-def _restore(ckpts: list[Checkpoints], target):
-    """The newest step that every run of the group can read (a hard kill between two runs' saves
-    leaves them one step apart); steps after it are dropped, since the replay saves them again."""
+def _restore(ckpts: list[Checkpoints], target, limit: int):
+    """The newest step at or before `limit` that every run of the group can read (a hard kill
+    between two runs' saves leaves them one step apart); steps after it are dropped, since the
+    replay saves them again."""
     common = set.intersection(*(set(c.steps()) for c in ckpts))
-    for step in sorted(common, reverse=True):
+    for step in sorted((s for s in common if s <= limit), reverse=True):
         got = [c.restore(target, step=step) for c in ckpts]
         if all(g is not None for g in got):
             for c in ckpts:
                 c.discard_after(step)
             return got
     return None
+
+
+def _metrics_reach(folders: list[RunFolder], ckpts: list[Checkpoints]) -> tuple[int, list]:
+    """(the last iteration every run's metrics log still reaches, each run's kept lines). Where a
+    log ends before its newest checkpoint, the resume goes back to a checkpoint it reaches (said
+    on the terminal), so that the replay writes the missing rows again."""
+    reach, kept = None, []
+    for f, c in zip(folders, ckpts):
+        lines, why = f.metrics_prefix()
+        newest = max(c.steps(), default=0)
+        if len(lines) < newest and processes.is_primary():
+            tqdm.write(f"mjx-infant: {why or f'{f.metrics_file} ends at row {len(lines)}'}: it holds "
+                       f"iterations 0-{len(lines) - 1} while the newest checkpoint is at iteration {newest}; "
+                       "resuming from a checkpoint it reaches, so the replay writes the rest again")
+        reach = len(lines) if reach is None else min(reach, len(lines))
+        kept.append(lines)
+    return reach, kept
 
 
 def _jsonable(v):
@@ -109,15 +140,22 @@ def _rows(m: dict, space, orders: list, chunk: int) -> list[list[dict]]:
     return [[row(r, i) for i in range(chunk)] for r in range(len(orders))]
 
 
-def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop") -> int:
+def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop",
+              accept_changes: bool = False) -> int:
     """Runs the runs in `run_dirs` (whose configs share an `experiment.static_signature`) as one
     program, vmapped over a leading run axis, until the schedule ends, a signal arrives,
     `max_iterations` more are done (rounded up to whole chunks), or every run has failed
     (`hooks.NonfiniteGuard`). It always stops at a chunk boundary with a checkpoint in every run
     folder; each folder is a complete run, resumable unless it failed. The folders stay locked
-    while it runs. Returns the exit status: 0, 128 + the signal, or 1 when a run failed."""
+    while it runs. A resume (`fresh` False) first checks each folder's fingerprint
+    (`accept_changes`: go on under a changed config or code, recording it). Returns the exit
+    status: 0, 128 + the signal, or 1 when a run failed."""
     folders = [RunFolder(d) for d in run_dirs]
     with lock.held([(f.lock_file, f.path) for f in folders]):
+        if not fresh and processes.is_primary():
+            for f in folders:
+                fingerprint.check(f.fingerprint_file, f.load_config(), accept_changes, f.log)
+        processes.barrier("fingerprints checked")
         return _run_group(folders, fresh, max_iterations, desc)
 
 
@@ -145,6 +183,12 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
             state, wall = _start(folders, ckpts, progs, knobs, fresh)
             it, total = int(state.iteration[0]), dev.schedule.total
             orders = [c.schedule.order for c in cfgs]
+            if it >= total and not all(f.finished() for f in folders):  # the results were lost after the end
+                if processes.is_primary():
+                    tqdm.write("mjx-infant: the run had ended at its last checkpoint; rewriting its results")
+                rows = [f.metrics()[-1] for f in folders] if processes.is_primary() else [{}] * len(folders)
+                _writing(folders[0], hooks.write_results, folders, orders, rows, (None,) * len(folders), it, total,
+                         wall, state)
             log = _writing(folders[0], hooks.MetricsLog, folders)
             steps = len(folders) * dev.rollouts_per_iteration * dev.steps_per_rollout * cfg.run.chunk
             bar = hooks.Progress(total, it, steps, orders, desc)
@@ -173,21 +217,31 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
         where = folders[0].path if len(folders) == 1 else "the sweep folder"
         tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
     elif len(folders) == 1 and processes.is_primary():
-        print(f"done: {total} iterations in {folders[0].summary()['wall_seconds']:.1f} s; results in {folders[0].path}")
+        print(f"done: {total} iterations in {folders[0].summary().get('wall_seconds', wall):.1f} s; "
+              f"results in {folders[0].path}")
     return code
 
 
 def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.Programs, knobs, fresh: bool):
     """The group's state and wall time so far: restored from the newest common checkpoint, or
     initialised (and saved as step 0) when there is none or `fresh`."""
-    restored = None if fresh else _restore(ckpts, progs.target)
+    restored = None
+    if not fresh:
+        reach, kept = _metrics_reach(folders, ckpts)
+        restored = _restore(ckpts, progs.target, reach)
     if restored is not None:
         state = jax.device_put(_stack([s for s, _ in restored]), progs.state_sharding)
         if processes.is_primary():
-            for f in folders:
-                _writing(f, f.truncate_metrics, int(state.iteration[0]))
+            for f, lines in zip(folders, kept):
+                _writing(f, f.keep_metrics, lines[:int(state.iteration[0])])
         return state, float(restored[0][1]["wall_seconds"])
     if not fresh:
+        saved = [c.steps() for c in ckpts]
+        if any(saved):
+            raise UsageError(f"cannot resume {', '.join(str(f.path) for f in folders)} without a gap: no checkpoint "
+                             f"at or before iteration {reach} (what the metrics log reaches) is left (steps: "
+                             f"{'; '.join(', '.join(map(str, s)) or 'none' for s in saved)}); start it again with "
+                             "`mjx-infant develop CONFIG --run-dir ... --overwrite`")
         tqdm.write(f"mjx-infant: no checkpoint in {folders[0].checkpoints}"
                    f"{' (or another run of the group)' if len(folders) > 1 else ''}; starting from iteration 0")
     t0 = time.perf_counter()

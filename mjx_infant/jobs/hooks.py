@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import signal
+import sys
 
 import jax
 import numpy as np
@@ -15,7 +17,7 @@ from tqdm import tqdm
 from mjx_infant import config, experiment
 from mjx_infant.control.rollout import Terms
 from mjx_infant.errors import UsageError
-from mjx_infant.jobs import processes, stage_bests
+from mjx_infant.jobs import interrupts, processes, stage_bests
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.loop import Chunk
 from mjx_infant.jobs.runfolder import RunFolder
@@ -39,7 +41,10 @@ class MetricsLog:
 
     def close(self) -> None:
         for f in self._files:
-            f.close()
+            try:
+                f.close()
+            except OSError:  # the flush of a full disk fails again; after_chunk has said so
+                pass
 
 
 def save(ckpts: list[Checkpoints], state, it: int, wall: float) -> None:
@@ -50,8 +55,7 @@ def save(ckpts: list[Checkpoints], state, it: int, wall: float) -> None:
 
 class Checkpointing:
     """Saves every `every` iterations, at the end and when the loop stops, and then writes each
-    run's `summary.json` and `best_params.json` from its last metrics row (the population's best so
-    far is in every row), and `chains_best.npz`, every chain's best, gathered from the state."""
+    run's results (`write_results`)."""
 
     def __init__(self, folders: list[RunFolder], ckpts: list[Checkpoints], orders: list, every: int):
         self.folders, self.ckpts, self.orders, self.every = folders, ckpts, orders, every
@@ -60,29 +64,37 @@ class Checkpointing:
         if c.iteration % self.every and c.iteration < c.total and not c.last:
             return
         save(self.ckpts, c.state, c.iteration, c.wall)
-        search = c.state.search
-        chains_x, chains_u = processes.gather(search.best_x), processes.gather(search.best_f)  # all processes
-        if processes.is_primary():
-            for r, (folder, order, run_rows, failure) in enumerate(zip(self.folders, self.orders, c.rows, c.failures)):
-                row = run_rows[-1]
-                finished = c.iteration >= c.total and failure is None
-                summary = {"status": "failed" if failure else "done" if finished else "stopped",
-                           "iterations_done": c.iteration, "iterations_total": c.total,
-                           "finished": finished, "wall_seconds": c.wall,
-                           "best_U_mean": row["best_U_mean"], "best_U_std": row["best_U_std"],
-                           "best_count": row["best_count"], "best_stage": row["best_stage_name"],
-                           "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
-                           "best_params": row["best_params"], "draw_best_U": row["draw_best_U"],
-                           "stages": list(order), "stage_bests": stage_bests.summarize(folder.metrics())}
-                if failure:
-                    summary["reason"] = failure
-                try:
-                    folder.write_results(summary, row["best_params"])
-                    folder.write_chains_best(chains_x[r], chains_u[r])
-                except OSError as e:  # the old files stay whole (written atomically)
-                    raise UsageError(f"could not write the results in {folder.path}: {e.strerror or e}; the "
-                                     f"checkpoint of iteration {c.iteration} is saved, so `mjx-infant resume` "
-                                     "rewrites them once the disk has room") from None
+        write_results(self.folders, self.orders, [run_rows[-1] for run_rows in c.rows], c.failures, c.iteration,
+                      c.total, c.wall, c.state)
+
+
+def write_results(folders: list[RunFolder], orders: list, rows: list[dict], failures, iteration: int, total: int,
+                  wall: float, state) -> None:
+    """Each run's `summary.json` and `best_params.json` from its last metrics row `rows[r]` (the
+    population's best so far is in every row), and `chains_best.npz`, gathered from the state."""
+    search = state.search
+    chains_x, chains_u = processes.gather(search.best_x), processes.gather(search.best_f)  # all processes
+    if not processes.is_primary():
+        return
+    for r, (folder, order, row, failure) in enumerate(zip(folders, orders, rows, failures)):
+        finished = iteration >= total and failure is None
+        summary = {"status": "failed" if failure else "done" if finished else "stopped",
+                   "iterations_done": iteration, "iterations_total": total,
+                   "finished": finished, "wall_seconds": wall,
+                   "best_U_mean": row["best_U_mean"], "best_U_std": row["best_U_std"],
+                   "best_count": row["best_count"], "best_stage": row["best_stage_name"],
+                   "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
+                   "best_params": row["best_params"], "draw_best_U": row["draw_best_U"],
+                   "stages": list(order), "stage_bests": stage_bests.summarize(folder.metrics())}
+        if failure:
+            summary["reason"] = failure
+        try:
+            folder.write_results(summary, row["best_params"])
+            folder.write_chains_best(chains_x[r], chains_u[r])
+        except OSError as e:  # the old files stay whole (written atomically)
+            raise UsageError(f"could not write the results in {folder.path}: {e.strerror or e}; the "
+                             f"checkpoint of iteration {iteration} is saved, so `mjx-infant resume` "
+                             "rewrites them once the disk has room") from None
 
 
 class Progress:
@@ -112,20 +124,28 @@ class Progress:
 
 class StopSignal:
     """Turns SIGINT/SIGTERM into a request to stop at the next chunk boundary (on every process
-    when any process got one); a second signal stops at once."""
+    when any process got one); a second signal stops the process at once, as kill -9 would."""
 
     def __init__(self):
         self.signal = None
         self._old = {}
 
     def __enter__(self):
+        sys.stderr.flush()
+        self._terminal = os.dup(2)
         for s in (signal.SIGINT, signal.SIGTERM):
             self._old[s] = signal.signal(s, self._handle)
+        if interrupts.received:  # a Ctrl-C while the job was starting, which a callback may have swallowed
+            self.signal = interrupts.received[-1]
+            tqdm.write("mjx-infant: got SIGINT while starting; saving at the end of the first chunk")
         return self
 
     def _handle(self, signum, _frame):
-        if self.signal is not None:
-            raise KeyboardInterrupt
+        if self.signal is not None:  # at once, as a kill would: a KeyboardInterrupt could land inside a callback
+            # to the terminal itself: a checkpoint save may be capturing stderr (jobs/checkpoint.py)
+            os.write(self._terminal, f"\nmjx-infant: a second {signal.Signals(signum).name}; stopping now without "
+                     "saving (`mjx-infant resume` goes on from the last checkpoint)\n".encode())
+            os._exit(128 + signum)
         self.signal = signum
         tqdm.write(f"mjx-infant: got {signal.Signals(signum).name}; saving at the end of this chunk")
 
@@ -135,6 +155,7 @@ class StopSignal:
     def __exit__(self, *exc):
         for s, h in self._old.items():
             signal.signal(s, h)
+        os.close(self._terminal)
 
 
 # Config sections whose keys can make the physics blow up, and those that set the gains.

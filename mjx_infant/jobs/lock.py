@@ -58,9 +58,14 @@ def _stale(path: Path, record: dict) -> bool:
     return record.get("host") == socket.gethostname() and not _alive(record.get("pid"))
 
 
-def acquire(path: Path, folder: Path) -> None:
+def _mine(record: dict | None) -> bool:
+    return bool(record) and record.get("pid") == os.getpid() and record.get("host") == socket.gethostname()
+
+
+def acquire(path: Path, folder: Path) -> bool:
     """Takes the lock file `path` of `folder` (creating the folder), or raises UsageError naming
-    the job that holds it. An unwritable folder is a UsageError too."""
+    the job that holds it. An unwritable folder is a UsageError too. Returns False when this
+    process holds it already (a sweep holds its points' locks while it runs their groups)."""
     me = {"host": socket.gethostname(), "pid": os.getpid(), "since": time.strftime("%Y-%m-%d %H:%M:%S"),
           "command": " ".join(sys.argv)}
     try:
@@ -70,6 +75,8 @@ def acquire(path: Path, folder: Path) -> None:
                 fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
             except FileExistsError:
                 record = _holder(path)
+                if _mine(record):
+                    return False
                 if record is None or _stale(path, record):
                     path.unlink(missing_ok=True)
                     continue
@@ -78,7 +85,7 @@ def acquire(path: Path, folder: Path) -> None:
                                  f"or if that job is gone, delete {path}") from None
             with os.fdopen(fd, "w") as f:
                 f.write(json.dumps(me) + "\n")
-            return
+            return True
     except OSError as e:
         raise UsageError(f"cannot write to {folder}: {e.strerror or e}") from None
     raise UsageError(f"could not take the lock {path}: another job takes it at the same time")
@@ -86,21 +93,21 @@ def acquire(path: Path, folder: Path) -> None:
 
 def release(path: Path) -> None:
     """Removes the lock if this process holds it."""
-    record = _holder(path)
-    if record and record.get("pid") == os.getpid() and record.get("host") == socket.gethostname():
+    if _mine(_holder(path)):
         path.unlink(missing_ok=True)
 
 
 @contextlib.contextmanager
 def held(locks: list[tuple[Path, Path]]):
-    """Holds every (lock file, folder) while the block runs (taken by the primary process only)."""
+    """Holds every (lock file, folder) while the block runs (taken by the primary process only);
+    a lock this process holds already stays with its outer holder."""
     taken: list[Path] = []
     error = None
     if processes.is_primary():
         try:
             for path, folder in locks:
-                acquire(path, folder)
-                taken.append(path)
+                if acquire(path, folder):
+                    taken.append(path)
         except UsageError as e:
             error = e
     failed = processes.any_process(error is not None)

@@ -3,7 +3,7 @@
 A run folder (`runs/README.md` describes each file): `config.yaml` (the resolved config),
 `checkpoints/` (orbax), `checkpoints-broken/` (unreadable steps set aside), `metrics.jsonl` (a
 row per iteration), `summary.json`, `best_params.json`, `chains_best.npz` (each chain's best),
-`job.log` (details of what went wrong),
+`job.log` (details of what went wrong), `fingerprint.json` (what the run depends on, checked on resume),
 `job.lock` (while a job uses the folder), and what `mjx-infant analyze` adds: `figures/`,
 `report.md`, `gait_metrics.json`. A sweep folder holds `sweep.yaml`, `sweep.json`,
 `points/<name>/` (run folders), `summary.csv`, `comparison.png` and its own `job.lock`.
@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import sys
 import time
 import warnings
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ import yaml
 
 from mjx_infant import config, experiment
 from mjx_infant.errors import ConfigError, UsageError
-from mjx_infant.jobs import processes
+from mjx_infant.jobs import fingerprint, processes
 
 LOCK = "job.lock"  # in a run folder and in a sweep folder
 
@@ -62,14 +63,31 @@ def _write_atomic(path: Path, text: str) -> None:
         raise
 
 
-def append_log(path: Path, text: str) -> None:
-    """Appends a time-stamped entry to a job log; a log that cannot be written is skipped (the
-    one-line message on the terminal has already said what went wrong)."""
+def append_log(path: Path, text: str) -> bool:
+    """Appends a time-stamped entry to a job log. A log that cannot be written (a full disk) gets
+    its entry printed on the terminal instead; returns whether the log took it."""
+    entry = f"--- {time.strftime('%Y-%m-%d %H:%M:%S')} pid {os.getpid()}\n{text.rstrip()}\n"
     try:
         with open(path, "a") as f:
-            f.write(f"--- {time.strftime('%Y-%m-%d %H:%M:%S')} pid {os.getpid()}\n{text.rstrip()}\n")
-    except OSError:
-        pass
+            f.write(entry)
+        return True
+    except OSError as e:
+        print(f"mjx-infant: cannot write {path} ({e.strerror or e}); its entry, without tracebacks:\n"
+              + _condensed(entry), file=sys.stderr)
+        return False
+
+
+def _condensed(text: str, limit: int = 12) -> str:
+    """A log entry's distinct message lines, without traceback frames: what the terminal can take."""
+    seen: list[str] = []
+    for line in text.splitlines():
+        if line.startswith(("Traceback", "  ", "During handling", "The above exception")) or not line.strip():
+            continue
+        line = line if len(line) <= 300 else line[:300] + "..."
+        if line not in seen:
+            seen.append(line)
+    more = len(seen) - limit
+    return "\n".join(seen[:limit] + ([f"... and {more} more lines"] if more > 0 else []))
 
 
 @dataclass(frozen=True)
@@ -90,17 +108,19 @@ class RunFolder:
     report_file = property(lambda self: self.path / "report.md")
     gait_metrics_file = property(lambda self: self.path / "gait_metrics.json")
     log_file = property(lambda self: self.path / "job.log")
+    fingerprint_file = property(lambda self: self.path / "fingerprint.json")
     lock_file = property(lambda self: self.path / LOCK)
 
     def prepare(self, cfg: experiment.Config) -> None:
         """Creates (or clears) the folder and writes the resolved `config.yaml` (after `check_new`)."""
         if self.path.exists():
             for f in (self.metrics_file, self.summary_file, self.best_params_file, self.chains_best_file,
-                      self.config_file, self.log_file):
+                      self.config_file, self.log_file, self.fingerprint_file):
                 f.unlink(missing_ok=True)
             shutil.rmtree(self.checkpoints, ignore_errors=True)
         self.path.mkdir(parents=True, exist_ok=True)
         self.config_file.write_text(yaml.safe_dump(config.to_dict(cfg), sort_keys=False))
+        fingerprint.write(self.fingerprint_file, fingerprint.make(cfg))
 
     def load_config(self) -> experiment.Config:
         if not self.config_file.is_file():
@@ -113,7 +133,23 @@ class RunFolder:
         return read_jsonl(self.metrics_file) if self.metrics_file.is_file() else []
 
     def summary(self) -> dict:
-        return json.loads(self.summary_file.read_text()) if self.summary_file.is_file() else {}
+        """The run's summary.json; {} when there is none, and when it is damaged (with a warning:
+        the job rewrites it at its next checkpoint, from the checkpoint and metrics.jsonl)."""
+        if not self.summary_file.is_file():
+            return {}
+        try:
+            out = json.loads(self.summary_file.read_text())
+        except (ValueError, UnicodeDecodeError) as e:
+            warnings.warn(f"{self.summary_file} is damaged ({e}); reading the run as not yet summarised", stacklevel=2)
+            return {}
+        return out if isinstance(out, dict) else {}
+
+    def checkpoint_steps(self) -> list[int]:
+        """The committed checkpoint steps on disk (orbax names a step's folder by its number while
+        it is being written it carries a suffix)."""
+        if not self.checkpoints.is_dir():
+            return []
+        return sorted(int(p.name) for p in self.checkpoints.iterdir() if p.name.isdigit())
 
     def finished(self) -> bool:
         return self.summary().get("finished", False)
@@ -121,19 +157,30 @@ class RunFolder:
     def failed(self) -> bool:
         return self.summary().get("status") == "failed"
 
-    def truncate_metrics(self, iteration: int) -> None:
-        """Keeps the metrics of iterations before `iteration` (what the checkpoint has done). A
-        line cut short (a kill or a full disk mid-write) ends what is kept."""
-        if self.metrics_file.exists():
-            keep = []
-            for line in self.metrics_file.read_text().splitlines():
-                try:
-                    row = json.loads(line)
-                except ValueError:
-                    break
-                if row["iteration"] < iteration:
-                    keep.append(line)
-            _write_atomic(self.metrics_file, "".join(line + "\n" for line in keep))
+    def metrics_prefix(self) -> tuple[list[str], str | None]:
+        """(the lines of the run's consecutive rows from iteration 0, why the file has no more of
+        them: None when every line is such a row). A torn last line is the normal end of a kill."""
+        if not self.metrics_file.exists():
+            return [], f"{self.metrics_file} is missing"
+        lines = self.metrics_file.read_text().split("\n")
+        keep = []
+        for i, line in enumerate(lines):
+            if not line:
+                continue
+            try:
+                row = json.loads(line)
+                iteration = row["iteration"]
+            except (ValueError, KeyError, TypeError):
+                if i == len(lines) - 1:
+                    return keep, None  # torn by a kill or a full disk mid-write: the replay writes it again
+                return keep, f"line {i + 1} of {self.metrics_file} is damaged"
+            if iteration != len(keep):
+                return keep, f"line {i + 1} of {self.metrics_file} holds iteration {iteration}, not {len(keep)}"
+            keep.append(line)
+        return keep, None
+
+    def keep_metrics(self, lines: list[str]) -> None:
+        _write_atomic(self.metrics_file, "".join(line + "\n" for line in lines))
 
     def write_results(self, summary: dict, best_params: dict) -> None:
         _write_atomic(self.best_params_file, json.dumps(best_params, indent=2) + "\n")

@@ -28,7 +28,8 @@ The sweep folder:
 
 The last two are written after each group by the `after_group` hook (the CLI passes
 `analysis.sweep_summary.write`). `mjx-infant resume SWEEP_DIR` continues a stopped sweep:
-finished groups are skipped, the group in flight resumes from its points' newest common checkpoint.
+finished points are skipped, the group in flight resumes from its points' newest common checkpoint
+(or point by point, when they share none). The sweep job holds every point folder's lock.
 """
 from __future__ import annotations
 
@@ -165,7 +166,14 @@ def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] =
                 raise UsageError(f"cannot write to {folder.path}: {e.strerror or e}") from None
             print(plan_text(points, cfgs))
         processes.barrier("sweep prepared")
-        return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
+        with lock.held(_point_locks(folder, [p.name for p in points])):  # after _prepare, which clears points/
+            return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
+
+
+def _point_locks(folder: SweepFolder, names: list[str]) -> list:
+    """Every point folder's lock: held for the whole sweep job, so that no point is resumed on its
+    own while the sweep may reach its group."""
+    return [(folder.point(n).lock_file, folder.point(n).path) for n in names]
 
 
 def _prepare(folder: SweepFolder, base: Path, points: list[SweepPoint], cfgs: list, spec: dict, extra: list) -> None:
@@ -179,13 +187,31 @@ def _prepare(folder: SweepFolder, base: Path, points: list[SweepPoint], cfgs: li
     folder.index_file.write_text(json.dumps(index, indent=2) + "\n")
 
 
-def resume(sweep_dir, max_iterations: int | None = None, after_group: Callable[[Path], object] | None = None) -> int:
+def resume(sweep_dir, max_iterations: int | None = None, after_group: Callable[[Path], object] | None = None,
+           accept_changes: bool = False) -> int:
     folder = SweepFolder(sweep_dir)
     with lock.held([(folder.lock_file, folder.path)]):
-        return _run(folder, fresh=False, max_iterations=max_iterations, after_group=after_group)
+        with lock.held(_point_locks(folder, [p["name"] for p in folder.index()["points"]])):
+            return _run(folder, fresh=False, max_iterations=max_iterations, after_group=after_group,
+                        accept_changes=accept_changes)
 
 
-def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_group) -> int:
+def _batches(runs: list) -> list[list]:
+    """The points of a group to run as one program: all of them, unless they have no checkpoint
+    step in common (a point resumed on its own between sweep jobs, or a full disk during the
+    group's first save), then one at a time, each from its own newest step, so nothing is lost."""
+    saved = [set(r.checkpoint_steps()) for r in runs]
+    if len(runs) < 2 or not any(saved) or set.intersection(*saved):
+        return [runs]
+    where = "; ".join(f"{r.path.name}: {', '.join(map(str, sorted(s))) or 'none'}" for r, s in zip(runs, saved))
+    if processes.is_primary():
+        print(f"mjx-infant: the group's points have no checkpoint step in common ({where}); "
+              "resuming them one at a time")
+    return [[r] for r in runs]
+
+
+def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_group,
+         accept_changes: bool = False) -> int:
     index = folder.index()["points"]
     n_groups = 1 + max(p["group"] for p in index)
 
@@ -198,15 +224,15 @@ def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_gro
         return r.finished() or r.failed()
 
     for g in range(n_groups):
-        runs = [folder.run_folder(p) for p in index if p["group"] == g]
-        if all(settled(r) for r in runs):
-            continue
-        code = develop.run_group([r.path for r in runs], fresh=fresh, max_iterations=max_iterations,
-                                 desc=f"group {g + 1}/{n_groups} ({len(runs)} points)")
-        summarise(g)
-        if code > 1 or not all(settled(r) for r in runs):
-            print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `mjx-infant resume {folder.path}`")
-            return code
+        runs = [r for r in (folder.run_folder(p) for p in index if p["group"] == g) if not settled(r)]
+        for batch in ([runs] if fresh or not runs else _batches(runs)):
+            code = develop.run_group([r.path for r in batch], fresh=fresh, max_iterations=max_iterations,
+                                     desc=f"group {g + 1}/{n_groups} ({len(batch)} points)",
+                                     accept_changes=accept_changes)
+            summarise(g)
+            if code > 1 or not all(settled(r) for r in batch):
+                print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `mjx-infant resume {folder.path}`")
+                return code
     summarise(n_groups)
     failed = [p["name"] for p in index if folder.run_folder(p).failed()]
     if processes.is_primary():

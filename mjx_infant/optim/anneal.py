@@ -41,6 +41,7 @@ class SAParams(NamedTuple):
     adapt_rate: jax.Array  # step-size adaptation rate; 0 keeps sigma fixed
     stage_accept: jax.Array = 0.5  # a restart's T accepts the median uphill move with this probability
     max_fall: jax.Array = 1.0  # the step size shrinks while more steps than this from standing points fall
+    sigma_fall_min: jax.Array = 1e-5  # the floor of that shrink (sigma_min bounds the acceptance's)
     selection: jax.Array = 0.0  # "chains": strength of the resampling after each Metropolis step; 0: none
     step_scale: jax.Array = 1.0  # () or (n,): each coordinate's step, relative to sigma
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
@@ -151,6 +152,9 @@ class Annealer(Strategy):
 
     @classmethod
     def check(cls, cfg) -> None:
+        if not cfg.sigma_fall_min <= cfg.sigma_min:
+            raise ConfigError(f"anneal.sigma_fall_min {cfg.sigma_fall_min} must not exceed anneal.sigma_min "
+                              f"{cfg.sigma_min} (the falls' floor lies below the acceptance's)")
         if not cfg.sigma_min <= cfg.sigma0 <= cfg.sigma_max:
             raise ConfigError(f"anneal.sigma0 {cfg.sigma0} must lie in [anneal.sigma_min {cfg.sigma_min}, "
                               f"anneal.sigma_max {cfg.sigma_max}]")
@@ -165,8 +169,8 @@ class Annealer(Strategy):
         return SAParams(t0=jnp.asarray(1.0), cooling=jnp.asarray(0.995), t_min=jnp.asarray(1e-6),
                         sigma0=jnp.asarray(0.1), sigma_min=jnp.asarray(1e-4), sigma_max=jnp.asarray(0.5),
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
-                        stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0), selection=jnp.asarray(0.0),
-                        step_scale=jnp.asarray(1.0),
+                        stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0),
+                        sigma_fall_min=jnp.asarray(1e-5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
                         jump=jnp.asarray(0.0))
 
     # --- what a mode decides ------------------------------------------------------------------
@@ -285,9 +289,13 @@ class Annealer(Strategy):
         fell = jnp.zeros_like(acc) if valid is None else (~jnp.asarray(valid, bool)).astype(dtype)
         stood = jnp.ones_like(acc) if standing is None else jnp.asarray(standing, bool).astype(dtype)
         acc, fell = self._shares(acc, fell * stood, stood)
-        signal = jnp.where(fell > params.max_fall, -1.0, acc - params.target_accept)
+        # falls shrink the step in proportion to their share, down to their own floor; the
+        # acceptance's rule never takes it below sigma_min, nor lifts it there at once
+        falling = fell > params.max_fall
+        signal = jnp.where(falling, -fell / jnp.maximum(params.max_fall, 1e-6), acc - params.target_accept)
         sigma = state.sigma * jnp.exp(params.adapt_rate * signal)
-        sigma = jnp.clip(sigma, params.sigma_min, params.sigma_max).astype(dtype)
+        floor = jnp.where(falling, params.sigma_fall_min, jnp.minimum(params.sigma_min, state.sigma))
+        sigma = jnp.clip(sigma, floor, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,
                                                                      params.t_min), state.temperature).astype(dtype)

@@ -42,7 +42,10 @@ class AnnealConfig:
     sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
     t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
     sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
-    sigma_min: float = param(0.002, lo=0, lo_open=True, hi=1.0)
+    sigma_min: float = param(0.002, lo=0, lo_open=True, hi=1.0, doc="the step floor of the acceptance's rule")
+    sigma_fall_min: float = param(0.0002, lo=0, lo_open=True, hi=1.0,
+                                  doc="the step floor while more than max_fall of the steps fall (a grown crawl "
+                                      "can be knife-edged at sigma_min)")
     sigma_max: float = param(0.15, lo=0, lo_open=True, hi=1.0)
     target_accept: float = param(0.3, lo=0.01, hi=0.99)
     max_fall: float = param(0.3, lo=0.0, hi=1.0, doc="the step size shrinks while more than this share of the "
@@ -124,7 +127,8 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
     return anneal.SAParams(t0=f(cfg.t0), cooling=f(1.0), t_min=f(cfg.t_min), sigma0=f(cfg.sigma0),
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
-                           stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall), selection=f(cfg.selection),
+                           stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
+                           sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
                            step_scale=jnp.asarray(scale), jump=f(cfg.jump))
 
 

@@ -1,0 +1,28 @@
+"""Ctrl-C before a job's own stop handler is set (imports, building, compiling). Python raises
+KeyboardInterrupt wherever the interpreter happens to be, and inside a callback (jax's gc
+callback) it is printed as "Exception ignored" and lost, so the job would run on. `install`
+(called by the CLI, which owns its process) remembers the signal as well; `hooks.StopSignal`
+then stops the job at its first chunk boundary, after a checkpoint."""
+from __future__ import annotations
+
+import signal
+import sys
+
+received: list[int] = []
+
+
+def _handle(signum, _frame):
+    received.append(signum)
+    raise KeyboardInterrupt
+
+
+def _unraisable(hook):
+    def quiet(unraisable):
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):  # remembered in `received`
+            hook(unraisable)
+    return quiet
+
+
+def install() -> None:
+    signal.signal(signal.SIGINT, _handle)
+    sys.unraisablehook = _unraisable(sys.unraisablehook)
