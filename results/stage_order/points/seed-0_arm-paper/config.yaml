@@ -171,6 +171,7 @@ anneal:
   t_min: 1.0e-05
   sigma0: 0.08
   sigma_min: 0.002
+  sigma_fall_min: 0.0002
   sigma_max: 0.15
   target_accept: 0.3
   max_fall: 0.3
