@@ -29,23 +29,32 @@ from mjx_infant.jobs import fingerprint, processes
 LOCK = "job.lock"  # in a run folder and in a sweep folder
 
 
-def read_jsonl(path: Path) -> list[dict]:
-    """The rows of a JSON-lines file. A last line cut short (no newline after it: a job killed while
-    writing it, or a full disk) is left out with a warning; any other line that does not parse is a
-    UsageError naming the file and the line."""
+def _json_lines(path: Path):
+    """(line number, line, its row or None where it does not parse, whether it is the last line and
+    cut short: no newline after it, as a job killed while writing it or a full disk leaves it) of
+    each non-empty line of a JSON-lines file."""
     lines = Path(path).read_text().split("\n")
-    rows = []
     for i, line in enumerate(lines):
-        if not line:
-            continue
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError as e:
-            if i == len(lines) - 1:
-                warnings.warn(f"{path}: its last line ({i + 1}) is cut short, as a killed job or a full disk leaves it; "
-                              f"read the {len(rows)} rows before it", stacklevel=2)
-                break
-            raise UsageError(f"{path}: line {i + 1} is not JSON ({e.msg}); the file is damaged") from None
+        if line:
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                row = None
+            yield i + 1, line, row, i == len(lines) - 1
+
+
+def read_jsonl(path: Path) -> list[dict]:
+    """The rows of a JSON-lines file. A last line cut short is left out with a warning; any other
+    line that does not parse is a UsageError naming the file and the line."""
+    rows = []
+    for number, _, row, torn in _json_lines(path):
+        if row is None and torn:
+            warnings.warn(f"{path}: its last line ({number}) is cut short, as a killed job or a full disk leaves it; "
+                          f"read the {len(rows)} rows before it", stacklevel=2)
+        elif row is None:
+            raise UsageError(f"{path}: line {number} is not JSON; the file is damaged")
+        else:
+            rows.append(row)
     return rows
 
 
@@ -162,20 +171,13 @@ class RunFolder:
         them: None when every line is such a row). A torn last line is the normal end of a kill."""
         if not self.metrics_file.exists():
             return [], f"{self.metrics_file} is missing"
-        lines = self.metrics_file.read_text().split("\n")
         keep = []
-        for i, line in enumerate(lines):
-            if not line:
-                continue
-            try:
-                row = json.loads(line)
-                iteration = row["iteration"]
-            except (ValueError, KeyError, TypeError):
-                if i == len(lines) - 1:
-                    return keep, None  # torn by a kill or a full disk mid-write: the replay writes it again
-                return keep, f"line {i + 1} of {self.metrics_file} is damaged"
-            if iteration != len(keep):
-                return keep, f"line {i + 1} of {self.metrics_file} holds iteration {iteration}, not {len(keep)}"
+        for number, line, row, torn in _json_lines(self.metrics_file):
+            if not isinstance(row, dict) or "iteration" not in row:
+                # a torn last line is the normal end of a kill: the replay writes it again
+                return keep, None if torn else f"line {number} of {self.metrics_file} is damaged"
+            if row["iteration"] != len(keep):
+                return keep, f"line {number} of {self.metrics_file} holds iteration {row['iteration']}, not {len(keep)}"
             keep.append(line)
         return keep, None
 
