@@ -154,7 +154,9 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
     with lock.held([(f.lock_file, f.path) for f in folders]):
         if not fresh and processes.is_primary():
             for f in folders:
-                fingerprint.check(f.fingerprint_file, f.load_config(), accept_changes, f.log)
+                fp = fingerprint.check(f.fingerprint_file, f.load_config(), accept_changes, f.log)
+                if fp is not None:
+                    _writing(f, f.record_fingerprint, fp)
         processes.barrier("fingerprints checked")
         return _run_group(folders, fresh, max_iterations, desc)
 

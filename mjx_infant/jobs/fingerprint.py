@@ -78,16 +78,16 @@ def _shape_keys(cfg_old: experiment.Config, cfg_new: experiment.Config, changed:
     return fixed or ["the schedule's total length or the chains' start spread"]
 
 
-def check(path: Path, cfg: experiment.Config, accept: bool, log) -> None:
-    """Compares the run's fingerprint file `path` with `cfg` and this code. No file (a folder made
-    before fingerprints): one is written. A change is refused (UsageError), or with `accept`
-    recorded through `log(text)` and in the file's history, and then the file follows `cfg`."""
+def check(path: Path, cfg: experiment.Config, accept: bool, log) -> dict | None:
+    """Compares the run's fingerprint file `path` with `cfg` and this code; returns the fingerprint
+    the folder should record from now on, or None when it is unchanged. No file (a folder made
+    before fingerprints): this one. A change is refused (UsageError), or with `accept` recorded
+    through `log(text)` and in the new fingerprint's history."""
     now = make(cfg)
     if not path.is_file():
         print(f"mjx-infant: {path.parent} has no {path.name} (made by an older version); recording this config "
               "and code as the run's from now on")
-        write(path, now)
-        return
+        return now
     try:
         recorded = json.loads(path.read_text())
         recorded_cfg = config.from_dict(experiment.Config, recorded["config"])
@@ -96,7 +96,7 @@ def check(path: Path, cfg: experiment.Config, accept: bool, log) -> None:
                          "checked: restore the file, or start the run again with --overwrite") from None
     changed = changes(recorded, now)
     if not changed:
-        return
+        return None
     listed = "; ".join(changed)
     shapes = _shape_keys(recorded_cfg, cfg, changed)
     if shapes:
@@ -109,10 +109,4 @@ def check(path: Path, cfg: experiment.Config, accept: bool, log) -> None:
                          "changes from the last checkpoint (they are recorded in job.log)")
     log(f"resumed under changes accepted with --accept-changes: {listed}")
     now["history"] = [*recorded.get("history", []), {"when": time.strftime("%Y-%m-%d %H:%M:%S"), "changes": changed}]
-    write(path, now)
-
-
-def write(path: Path, fingerprint: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(fingerprint, indent=2) + "\n")
-    tmp.replace(path)
+    return now

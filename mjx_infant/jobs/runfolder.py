@@ -129,7 +129,7 @@ class RunFolder:
             shutil.rmtree(self.checkpoints, ignore_errors=True)
         self.path.mkdir(parents=True, exist_ok=True)
         self.config_file.write_text(yaml.safe_dump(config.to_dict(cfg), sort_keys=False))
-        fingerprint.write(self.fingerprint_file, fingerprint.make(cfg))
+        self.record_fingerprint(fingerprint.make(cfg))
 
     def load_config(self) -> experiment.Config:
         if not self.config_file.is_file():
@@ -180,6 +180,9 @@ class RunFolder:
                 return keep, f"line {number} of {self.metrics_file} holds iteration {row['iteration']}, not {len(keep)}"
             keep.append(line)
         return keep, None
+
+    def record_fingerprint(self, fp: dict) -> None:
+        _write_atomic(self.fingerprint_file, json.dumps(fp, indent=2) + "\n")
 
     def keep_metrics(self, lines: list[str]) -> None:
         _write_atomic(self.metrics_file, "".join(line + "\n" for line in lines))
