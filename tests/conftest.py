@@ -1,3 +1,5 @@
+import os
+
 import pytest
 
 from mjx_infant import cli
@@ -14,7 +16,12 @@ def infant():
     return mjx_infant.build(mjx_infant.load(None, ["sim.impl=jax"]))
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def cache(tmp_path_factory):
-    """A persistent compilation cache for a module's develop jobs."""
-    return str(tmp_path_factory.mktemp("jax-cache"))
+    """The session's persistent compilation cache for develop jobs, one folder for every test
+    worker, so that a program of MJX's JAX backend that one test compiled serves the subprocesses
+    of the others (its key is the program itself, so sharing cannot change a result)."""
+    base = tmp_path_factory.getbasetemp()
+    path = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "jax-cache"
+    path.mkdir(exist_ok=True)
+    return str(path)

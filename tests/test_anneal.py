@@ -765,3 +765,90 @@ def test_random_start_draws_each_chains_phases_and_keeps_the_rest(infant, monkey
     again = jax.jit(dev.init)(experiment.knobs(experiment.load(None, over), dev.space))
     other = jax.jit(dev.init)(experiment.knobs(experiment.load(None, [*over, "anneal.seed=1"]), dev.space))
     assert np.array_equal(np.asarray(again.search.x), x) and not np.array_equal(np.asarray(other.search.x), x)
+
+
+def _falling_rollout(space, region=4, edge=0.8):
+    """make_rollout's stand-in with falls: a point stands only where its first `region` unit
+    coordinates all exceed `edge` (a small corner of the box, away from the middle start); there
+    tracking is a sphere around 0.9, and a fall is flat (tracking 1 wherever it falls), so a fallen
+    point's steps carry no signal, as on the crawl, where most untrained changes fall alike."""
+    from mjx_infant.control.rollout import Result, Terms
+
+    def make(infant, sp, episode, worlds=1):
+        def rollout(p, key, g):
+            x = sp.to_unit(p)
+            fell = ~jnp.all(x[:region] > edge)
+            tracking = jnp.where(fell, 1.0, jnp.sum((x[:region] - 0.9) ** 2))
+            zero = jnp.zeros((), jnp.float32)
+            return Result(Terms(tracking=tracking, forward=zero, distance=zero, power=zero, eye_height=zero,
+                                fell=fell, fall_time=zero, nonfinite=jnp.zeros((), bool), nonfinite_time=zero), None)
+        return rollout
+    return make
+
+
+@pytest.mark.parametrize("mode", ["chains", "walkers"])
+def test_a_population_started_on_a_fall_stands_by_the_stage_end(infant, monkeypatch, mode):
+    """Every member starts on a point that falls (the untrained crawl does), and only a corner of
+    the box stands. Once a member has found it, the population must search from standing points:
+    over the stage's last fifth fewer than half of the proposals fall. Walkers resample toward the
+    standing; chains restart a fallen chain from a standing one."""
+    from mjx_infant import experiment
+    from mjx_infant.optim import development
+
+    cfg = experiment.load(None, [f"anneal.mode={mode}", "anneal.population=16", "anneal.best_evals=2",
+                                 "episode.init_noise=0", "anneal.noise=stored",
+                                 "schedule.order=[efficient]", "schedule.stages.efficient.iterations=100"])
+    monkeypatch.setattr(development.rollout, "make_rollout", _falling_rollout(experiment.space(cfg)))
+    dev = experiment.make_run(cfg, infant, chunk=100)
+    kn = experiment.knobs(cfg, dev.space)
+    state = jax.jit(dev.init)(kn)
+    assert bool(np.all(np.asarray(state.search.aux.fell)))  # the start falls
+    state, m = jax.jit(dev.chunk)(state, kn)
+    fell = np.asarray(m["fell_mean"])
+    assert fell[:10].mean() > 0.9, fell[:10]  # the corner is rare: the first proposals fall
+    assert fell[-20:].mean() < 0.5, fell[-20:]
+
+
+def test_a_fallen_chain_restarts_from_a_standing_chain():
+    """After the Metropolis test, each chain whose current point fell (a rejected proposal from a
+    fallen point, or an accepted one that fell) takes the point, cost, aux and step size of a
+    standing chain drawn uniformly; standing chains and every chain's best stay; with no chain
+    standing nothing moves."""
+    P = 400
+    annealer = Chains(pop_size=P, num_dims=1)
+    params = params_for(annealer, t0=1e-3, cooling=1.0, adapt_rate=0.0)
+    x0 = jnp.linspace(0.0, 1.0, P)[:, None]
+    f0 = jnp.arange(P, dtype=jnp.float32)
+    state = init(annealer, jax.random.key(1), x0, f0, params, aux0={"source": jnp.arange(P)})
+    state = state._replace(sigma=0.01 + 0.1 * x0[:, 0])
+    s1, x_new = ask(annealer, state, params)
+    standing = np.zeros(P, bool)
+    standing[[3, 7]] = True  # two donors
+    f_new = np.full(P, 1e6, np.float32)  # every proposal rejected ...
+    f_new[5] = -1.0  # ... but member 5's, which fell: accepted at any T
+    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params, aux_new={"source": jnp.full(P, -1)},
+               valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    assert bool(out.accepted[5]) and int(np.sum(np.asarray(out.accepted))) == 1
+    source = np.asarray(out.aux["source"])
+    assert source[3] == 3 and source[7] == 7
+    assert set(source) == {3, 7}  # member 5's accepted fall too
+    assert 150 < np.sum(source == 3) < 250  # uniform over the donors (binomial(400, 1/2): SD 10)
+    np.testing.assert_array_equal(np.asarray(out.x), np.asarray(x0)[source])
+    np.testing.assert_array_equal(np.asarray(out.f), np.asarray(f0)[source])
+    np.testing.assert_array_equal(np.asarray(out.sigma), np.asarray(state.sigma)[source])
+    best = np.asarray(f0).copy()
+    best[5] = -1.0
+    np.testing.assert_array_equal(np.asarray(out.best_f), best)  # each chain's best stays its own
+    # none standing: the state is the Metropolis step's alone
+    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params, aux_new={"source": jnp.full(P, -1)},
+               valid=jnp.zeros(P, bool), standing=jnp.zeros(P, bool))
+    expected = np.arange(P)
+    expected[5] = -1
+    np.testing.assert_array_equal(np.asarray(out.aux["source"]), expected)
+    # walkers have no such restart (they resample only when T falls): their fallen members stay
+    walkers = Walkers(pop_size=P, num_dims=1)
+    s = init(walkers, jax.random.key(1), x0, f0, params, aux0={"source": jnp.arange(P)})
+    s, x_new = ask(walkers, s, params)
+    out = tell(walkers, s, x_new, jnp.full(P, 1e6), params, aux_new={"source": jnp.full(P, -1)},
+               valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    np.testing.assert_array_equal(np.asarray(out.aux["source"]), np.arange(P))

@@ -19,7 +19,7 @@ import pytest
 from mjx_infant import ConfigError, cli
 
 from tiny_runs import ROOT, TINY  # noqa: E402
-from tiny_runs import cmd as _cmd, run as _run, results as _results, same as _same, sets as _sets  # noqa: E402
+from tiny_runs import cmd as _cmd, job as _job, run as _run, results as _results, same as _same, sets as _sets  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def references(tmp_path_factory, cache):
     def get(engine):
         if engine not in made:
             made[engine] = tmp_path_factory.mktemp(f"ref-{engine}") / "run"
-            _run("develop", "--run-dir", str(made[engine]), cache=cache, engine=engine)
+            _job("develop", "--run-dir", str(made[engine]), cache=cache, engine=engine)
         return made[engine]
     return get
 
@@ -59,9 +59,9 @@ def test_uninterrupted_run_folder(references, engine):
 
 def test_resume_at_chunk_boundary(reference, tmp_path, cache):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache, engine="c")
+    _job("develop", "--run-dir", str(run), "--max-iterations", "4", cache=cache, engine="c")
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
-    _run("resume", str(run), cache=cache)
+    _job("resume", str(run), cache=cache)
     _same(reference, run)
 
 
@@ -87,7 +87,7 @@ def test_resume_after_signal_mid_chunk(references, tmp_path, cache, engine, sig,
     summary = json.loads((run / "summary.json").read_text())
     assert not summary["finished"] and summary["status"] == "stopped"
     assert (run / "job.lock").exists() == (sig == signal.SIGKILL)  # kill -9 leaves a stale lock: resume clears it
-    _run("resume", str(run), cache=cache)
+    _job("resume", str(run), cache=cache)
     _same(reference, run)
 
 
@@ -111,7 +111,7 @@ def test_refuses_to_overwrite_and_names_bad_keys(reference, tmp_path, capsys):
 
 def test_broken_checkpoint_falls_back_to_the_previous_one(reference, tmp_path, cache):
     run = tmp_path / "run"
-    _run("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache, engine="c")
+    _job("develop", "--run-dir", str(run), "--max-iterations", "6", cache=cache, engine="c")
     steps = sorted(int(p.name) for p in (run / "checkpoints").iterdir() if p.name.isdigit())
     assert steps[-1] == 6
     for f in (run / "checkpoints" / "6").rglob("*"):
@@ -143,7 +143,7 @@ def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tm
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 2  # the last good results stay
     assert not (run / "job.lock").exists()
     monkeypatch.undo()
-    _run("resume", str(run), cache=cache)
+    _job("resume", str(run), cache=cache)
     _same(reference, run)
 
 

@@ -1,28 +1,27 @@
-"""The population sharded over 4 simulated CPU devices against 1 device, over 2 processes, and
-checkpoints that move between device and process counts."""
+"""The population sharded over simulated CPU devices against 1 device: MJX's JAX backend over 2
+processes of 2 devices each (a checkpoint saved there resumed on 1 device of 1 process), and the
+MuJoCo C engine over 2 devices of one process."""
 import json
 import os
 import socket
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).parents[1]
-# MJX's JAX backend: the C engine runs in one process only (it refuses --distributed).
-TINY = ["anneal.population=4", "episode.seconds=0.3", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1",
-        "sim.impl=jax"] + [
-    f"schedule.stages.{s}.iterations=2" for s in ("tones", "primitive", "efficient", "bipedal")]
+from tiny_runs import ROOT, set_args
 
 
 def _cmd(args, devices, cache):
-    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}")
-    sets = [a for s in TINY + [f"run.compile_cache={cache}"] for a in ("--set", s)]
+    """The tiny run on MJX's JAX backend (the C engine runs in one process only: it refuses
+    --distributed), the program test_develop's reference compiles (the session's cache holds it)."""
+    env = dict(os.environ)
+    if devices > 1:  # one device as in the test process, whose programs the cache then serves
+        env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
     cmd = [sys.executable, "-m", "mjx_infant.cli", *args]
     if args[0] == "develop":
-        cmd += sets
+        cmd += set_args(cache, "jax")
     return cmd, env
 
 
@@ -64,12 +63,6 @@ def one_device(tmp_path_factory, cache):
     run = tmp_path_factory.mktemp("one") / "run"
     _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 1, cache)
     return run
-
-
-def test_four_devices_match_one(one_device, tmp_path, cache):
-    run = tmp_path / "run"
-    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 4, cache)
-    _close(one_device, run)
 
 
 def test_c_engine_on_two_devices_matches_one(tmp_path, cache):

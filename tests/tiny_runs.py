@@ -1,6 +1,6 @@
 """The tiny develop run the job tests share: 4 chains, 0.6 s episodes, 4 stages x 2 iterations, a
 chunk of 2, a checkpoint every 2, on the MuJoCo C engine (MJX's JAX backend on 0.2 s episodes);
-how to run it as a subprocess, and how to compare two run folders bit for bit."""
+how to run it in this process or as a subprocess, and how to compare two run folders bit for bit."""
 import json
 import subprocess
 import sys
@@ -26,6 +26,17 @@ def set_args(cache, engine="c"):
 def cmd(*args, cache, engine="auto"):
     return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *([str(ROOT / "configs/quick.yaml")]
             + set_args(cache, engine) if args[0] == "develop" else []), *args[1:]]
+
+
+def job(*args, cache, engine="auto"):
+    """The command in this process, where a job run again with the same program reuses it
+    (`jobs.develop._compiled`): for what needs no process of its own (no signal, no terminal)."""
+    from mjx_infant import cli
+
+    argv = cmd(*args, cache=cache, engine=engine)[3:]
+    code = cli.main(argv)
+    if code != 0:
+        raise AssertionError(f"{args} exited {code}")
 
 
 def run(*args, cache, engine="auto", check=True):

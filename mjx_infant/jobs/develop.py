@@ -20,6 +20,7 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.experimental.compilation_cache import compilation_cache
 from tqdm import tqdm
 
 from mjx_infant import config, experiment
@@ -31,10 +32,13 @@ from mjx_infant.optim import programs, shard
 
 
 def enable_compile_cache(path: str) -> None:
-    if path:
+    if path and jax.config.jax_compilation_cache_dir != str(Path(path).expanduser()):
         jax.config.update("jax_compilation_cache_dir", str(Path(path).expanduser()))
         jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
         jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+        # JAX decides at a process's first compile whether to use a cache, and keeps that: in a
+        # process that compiled before (a notebook, a test), the new folder is used only after this
+        compilation_cache.reset_cache()
 
 
 def resolve(cfg: experiment.Config, source: str) -> experiment.Config:
@@ -170,18 +174,16 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
                               "experiment.NUMERIC (a shape or structure), so the two cannot run as one program")
     cfg = cfgs[0]
     enable_compile_cache(cfg.run.compile_cache)
-    dev = experiment.make_run(cfg, runs=len(folders))
-    knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
-    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, f.log_file, keep=cfg.run.keep_checkpoints)
-             for f in folders]
     pop = cfg.anneal.population
     mesh = shard.mesh(pop)
+    dev, progs, knobs = _compiled(cfgs, signature, mesh)
+    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, f.log_file, keep=cfg.run.keep_checkpoints)
+             for f in folders]
     judge = hooks.NonfiniteGuard(cfgs, cfg.run.max_nonfinite_iterations,
                                  cfg.sim.timestep * cfg.episode.control_substeps)
     log = bar = None
     try:
         with jax.set_mesh(mesh):
-            progs = programs.make(dev, knobs, pop, mesh)
             state, wall = _start(folders, ckpts, progs, knobs, fresh)
             it, total = int(state.iteration[0]), dev.schedule.total
             orders = [c.schedule.order for c in cfgs]
@@ -222,6 +224,31 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
         print(f"done: {total} iterations in {folders[0].summary().get('wall_seconds', wall):.1f} s; "
               f"results in {folders[0].path}")
     return code
+
+
+# The last few groups' programs, so that a job run again in one process (a notebook, a test, a
+# sweep's groups) with the same static signature reuses them instead of building the body and
+# compiling again (seconds on a CPU; the C engine's programs, which call back into MuJoCo, never
+# reach JAX's persistent cache). Equal signatures already share one program within a sweep group.
+_COMPILED: dict[tuple, tuple] = {}
+_KEEP = 4
+
+
+def _compiled(cfgs: list[experiment.Config], signature: str, mesh):
+    """(Development, Programs, stacked knobs) of a group of configs with one static signature."""
+    key = (signature, len(cfgs), mesh)
+    if key in _COMPILED:
+        dev, progs = _COMPILED.pop(key)
+        knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
+    else:
+        dev = experiment.make_run(cfgs[0], runs=len(cfgs))
+        knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
+        with jax.set_mesh(mesh):
+            progs = programs.make(dev, knobs, cfgs[0].anneal.population, mesh)
+    while len(_COMPILED) >= _KEEP:
+        _COMPILED.pop(next(iter(_COMPILED)))  # the least recently used
+    _COMPILED[key] = dev, progs
+    return dev, progs, knobs
 
 
 def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.Programs, knobs, fresh: bool):

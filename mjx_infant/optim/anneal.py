@@ -86,6 +86,11 @@ def _gap(f: jax.Array) -> tuple[jax.Array, jax.Array]:
     return finite, jnp.where(finite, f - jnp.min(jnp.where(finite, f, jnp.inf)), 0.0)
 
 
+def _take(pick: jax.Array, x, f, sigma, aux):
+    """Each member's state (point, cost, step size, aux) from member `pick`; its best stays its own."""
+    return x[pick], f[pick], sigma[pick], None if aux is None else jax.tree.map(lambda a: a[pick], aux)
+
+
 def _as_key(key: jax.Array) -> jax.Array:
     key = jnp.asarray(key) if not isinstance(key, jax.Array) else key
     if jnp.issubdtype(key.dtype, jax.dtypes.prng_key):
@@ -187,6 +192,11 @@ class Annealer(Strategy):
         """(P,) the acceptance and fall signals each member's step size adapts on; its own by default."""
         return accepted, fell
 
+    def _rescue(self, key, down: jax.Array) -> jax.Array | None:
+        """(P,) the member whose state each member takes when `down` ((P,) bool) marks the current
+        points that fell (chains' restarts), or None: none by default."""
+        return None
+
     @abc.abstractmethod
     def _resample_scale(self, params: SAParams, t_old: jax.Array, t_new: jax.Array) -> jax.Array | None:
         """The scale of the Boltzmann resampling after the Metropolis test (`_resample`), or None: none."""
@@ -278,6 +288,9 @@ class Annealer(Strategy):
         x = jnp.where(accepted[:, None], proposals, state.x)
         f = jnp.where(accepted, f_new, state.f)
         aux = None if state.aux is None else select(accepted, aux_new, state.aux)
+        valid = jnp.ones_like(accepted) if valid is None else jnp.asarray(valid, bool)
+        standing = jnp.ones_like(accepted) if standing is None else jnp.asarray(standing, bool)
+        down = jnp.where(accepted, ~valid, ~standing)  # the current points that fell, before any exchange
         x, f, aux = self._exchange(k_swap, x, f, aux, state.temperature, state.iteration)
 
         better = (f < state.best_f) | (jnp.isnan(state.best_f) & ~jnp.isnan(f))
@@ -286,8 +299,7 @@ class Annealer(Strategy):
         best_aux = None if aux is None else select(better, aux, state.best_aux)
 
         acc = accepted.astype(dtype)
-        fell = jnp.zeros_like(acc) if valid is None else (~jnp.asarray(valid, bool)).astype(dtype)
-        stood = jnp.ones_like(acc) if standing is None else jnp.asarray(standing, bool).astype(dtype)
+        fell, stood = (~valid).astype(dtype), standing.astype(dtype)
         acc, fell = self._shares(acc, fell * stood, stood)
         # falls shrink the step in proportion to their share, down to their own floor; the
         # acceptance's rule never takes it below sigma_min, nor lifts it there at once
@@ -299,11 +311,12 @@ class Annealer(Strategy):
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,
                                                                      params.t_min), state.temperature).astype(dtype)
+        rescue = self._rescue(jax.random.fold_in(k_swap, 1), down)
+        if rescue is not None:
+            x, f, sigma, aux = _take(rescue, x, f, sigma, aux)
         scale = self._resample_scale(params, state.temperature, temperature)
         if scale is not None:
-            pick = self._resample(k_swap, f, scale)
-            x, f, sigma = x[pick], f[pick], sigma[pick]
-            aux = None if aux is None else jax.tree.map(lambda a: a[pick], aux)
+            x, f, sigma, aux = _take(self._resample(k_swap, f, scale), x, f, sigma, aux)
 
         return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, sigma=sigma,
                        accepted=accepted, accept_rate=accept_rate.astype(dtype),

@@ -1,5 +1,6 @@
 """Independent annealing chains, `anneal.mode: chains`: each with its own step size, all at the
-stage's temperature, each Metropolis test against the chain's own current cost. With
+stage's temperature, each Metropolis test against the chain's own current cost. A chain whose
+current point fell restarts from the state of a standing chain drawn at random. With
 `anneal.selection` s > 0 the chains' states are resampled toward the winners after each step,
 with weights exp(-s (f_j - min f) / T) ("go with the winners"; docs/annealing.md)."""
 from __future__ import annotations
@@ -7,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import jax
+import jax.numpy as jnp
 
 from mjx_infant.optim.anneal import Annealer, SAParams
 
@@ -14,6 +16,13 @@ from mjx_infant.optim.anneal import Annealer, SAParams
 @dataclass(frozen=True)
 class Chains(Annealer):
     modes = ("chains",)
+
+    def _rescue(self, key, down):
+        """A fallen chain takes a standing chain's state, drawn uniformly (none where none stands):
+        from a fallen point the falls of its steps carry no signal for the step size, and most
+        changes of a fallen crawl fall alike, so the chain would random-walk among falls."""
+        donor = jax.random.categorical(key, jnp.where(down, -jnp.inf, 0.0), shape=down.shape)
+        return jnp.where(down & ~jnp.all(down), donor, jnp.arange(self.pop_size))
 
     def _resample_scale(self, params: SAParams, t_old: jax.Array, t_new: jax.Array) -> jax.Array:
         return params.selection / t_old
