@@ -25,3 +25,13 @@ def cache(tmp_path_factory):
     path = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "jax-cache"
     path.mkdir(exist_ok=True)
     return str(path)
+
+
+# The slowest files first: the test runner hands whole files to its workers in the order they were
+# collected (--dist loadfile), so these would otherwise start last and run alone at the end.
+SLOWEST = ("test_main_job.py", "test_shard.py", "test_faults.py", "test_develop.py")
+
+
+def pytest_collection_modifyitems(items):
+    first = {name: i for i, name in enumerate(SLOWEST)}
+    items.sort(key=lambda item: first.get(item.path.name, len(SLOWEST)))
