@@ -36,10 +36,10 @@ def main() -> None:
     p = space.load(args.params) if args.params else space.from_unit(jax.numpy.full(space.size, 0.5))
     terms, tr = sim.one(p, args.seed)
     s = gait.summarize(tr, config.replace(cfg.analysis, transient=args.skip), fell=bool(terms["fell"]),
-                       knees=steps.Knees(inf.model, cfg.gait.swing_duration, cfg.body.contact_radius))
+                       knees=steps.Knees(inf.model, cfg.cpg.swing_duration, cfg.body.contact_radius))
 
     print(f"params {args.params or '(untrained: middle of the bounds)'}, {args.seconds:g} s on sim.impl="
-          f"{cfg.sim.impl}, strides after {args.skip:g} s; nominal swing {cfg.gait.swing_duration:g} s")
+          f"{cfg.sim.impl}, strides after {args.skip:g} s; nominal swing {cfg.cpg.swing_duration:g} s")
     print("| knee | strides | air / nominal swing (mean, min) | clearance mm (mean, min) "
           "| lands ahead mm (mean, min) | slip in support, % of stride (mean, max) | flights per cycle |")
     print("|---|---:|---:|---:|---:|---:|---:|")

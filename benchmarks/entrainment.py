@@ -1,7 +1,7 @@
 """Does the oscillator network entrain? At fixed gains (a params file's), the limbs start from an
 in-phase pattern, the params' own phases and random phases, and run for `--seconds`; the gait
 analysis then names the pattern the contacts settle into after the transient. Each row is one
-network: the pacemaker pull K (`gait.coupling`), the load feedback sigma (`gait.load_feedback`)
+network: the pacemaker pull K (`cpg.coupling`), the load feedback sigma (`cpg.load_feedback`)
 and whether the hand reflex has crossed inhibition (`reflex.crossed`).
 Converged means the starts end on one contact pattern: the across-start circular spread of each
 limb's contact phase relative to the left arm (0: identical, 1: uniform).
@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--network", action="append", default=None, metavar="K:SIGMA",
-                    help="gait.coupling:gait.load_feedback, :x for reflex.crossed (default: 10:0 0:0 0:5 3:10 10:0:x 3:10:x)")
+                    help="cpg.coupling:cpg.load_feedback, :x for reflex.crossed (default: 10:0 0:0 0:5 3:10 10:0:x 3:10:x)")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     networks = [parse_network(s) for s in (args.network or ["10:0", "0:0", "0:5", "3:10", "10:0:x", "3:10:x"])]

@@ -6,7 +6,7 @@
 # runs 4096 independent SA chains instead.
 episode:
   seconds: 3.0
-gait:
+cpg:
   swing_duration: 0.25
 anneal:
   population: 4096

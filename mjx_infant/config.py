@@ -96,6 +96,12 @@ def from_dict(cls, data: dict | None, *, source: str | None = None, prefix: str 
     data = {} if data is None else data
     if not isinstance(data, dict):
         raise ConfigError(f"{_where(prefix or '<root>', source)}: expected a mapping, got {data!r}")
+    for old, new in getattr(cls, "RENAMED", {}).items():  # so files written under an old name still load
+        if old in data:
+            if new in data:
+                raise ConfigError(f"{_where(f'{prefix}.{old}' if prefix else old, source)}: the old name of "
+                                  f"'{new}', which is given too; keep one of them")
+            data = {(new if k == old else k): v for k, v in data.items()}
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - set(fields), key=str)  # YAML keys may be numbers, dates, None...

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import jax
 import jax.numpy as jnp
@@ -19,7 +20,7 @@ import numpy as np
 from mjx_infant import config
 from mjx_infant.config import param
 from mjx_infant.control import knobs as control_knobs, params
-from mjx_infant.control.knobs import ControlKnobs, GaitConfig, ReflexConfig, ToneConfig
+from mjx_infant.control.knobs import ControlKnobs, CpgConfig, ReflexConfig, ToneConfig
 from mjx_infant.control.params import ParamsConfig, Space
 from mjx_infant.control.rollout import EpisodeConfig
 from mjx_infant.errors import ConfigError
@@ -64,12 +65,14 @@ class AnalysisConfig:
 
 @dataclass(frozen=True)
 class Config:
+    RENAMED: ClassVar[dict[str, str]] = {"gait": "cpg"}  # old section name -> new (run folders keep loading)
+
     body: BodyConfig = BodyConfig()
     posture: PostureConfig = PostureConfig()
     floor: FloorConfig = FloorConfig()
     sim: SimConfig = SimConfig()
     params: ParamsConfig = ParamsConfig()
-    gait: GaitConfig = GaitConfig()
+    cpg: CpgConfig = CpgConfig()
     reflex: ReflexConfig = ReflexConfig()
     tones: ToneConfig = ToneConfig()
     episode: EpisodeConfig = EpisodeConfig()
@@ -109,8 +112,8 @@ def build(cfg: Config = Config()) -> infant.Infant:
 
 
 def controller(cfg: Config) -> ControlKnobs:
-    """The controller's numbers (gait, reflex and tones sections) as array leaves."""
-    return control_knobs.make(cfg.gait, cfg.reflex, cfg.tones)
+    """The controller's numbers (cpg, reflex and tones sections) as array leaves."""
+    return control_knobs.make(cfg.cpg, cfg.reflex, cfg.tones)
 
 
 def space(cfg: Config) -> Space:
@@ -123,7 +126,7 @@ def space(cfg: Config) -> Space:
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.sweeps", "anneal.t_min",
            "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_fall_min", "anneal.sigma_max", "anneal.target_accept", "anneal.max_fall", "anneal.adapt_rate",
            "anneal.phase_step", "anneal.twist_step", "anneal.jump", "anneal.selection", "anneal.initial",
-           "anneal.init_spread", "anneal.random_start", "objective", "schedule", "gait", "reflex", "tones", "analysis")
+           "anneal.init_spread", "anneal.random_start", "objective", "schedule", "cpg", "reflex", "tones", "analysis")
 
 
 def knobs(cfg: Config, sp: Space) -> DevelopKnobs:

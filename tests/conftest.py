@@ -28,7 +28,9 @@ def cache(tmp_path_factory):
 
 
 # The slowest files first: the test runner hands whole files to its workers in the order they were
-# collected (--dist loadfile), so these would otherwise start last and run alone at the end.
+# collected (--dist loadfile --no-loadscope-reorder; xdist's own order puts files with many tests
+# first), so these would otherwise start last and run alone at the end. test_shard compiles the
+# JAX-engine program that test_develop's reference then finds in the session's cache.
 SLOWEST = ("test_main_job.py", "test_shard.py", "test_faults.py", "test_develop.py")
 
 

@@ -47,7 +47,6 @@ def test_masses_and_lengths_are_table_1(infant):
         assert mass[f"{s}_shank"] == pytest.approx(TABLE_1["shank"][1])
         assert mass[f"{s}_foot"] == pytest.approx(TABLE_1["foot"][1])
     assert m.body_mass.sum() == pytest.approx(9.46)
-    assert body.BodyConfig().total_mass == pytest.approx(9.46)
     assert np.all(m.body_inertia[1:] > 0)
 
     d = mujoco.MjData(m)

@@ -1,9 +1,13 @@
+import json
 from pathlib import Path
 
 import pytest
 
 import mjx_infant
 from mjx_infant import ConfigError, experiment
+from mjx_infant.errors import UsageError
+from mjx_infant.jobs import fingerprint
+from mjx_infant.model import body
 
 
 @pytest.mark.parametrize("override, message", [
@@ -38,6 +42,24 @@ def test_defaults_file_matches_defaults():
 def test_override_changes_the_body():
     cfg = experiment.load(None, ["body.head_mass=2.0", "floor.stiffness=2e4"])
     assert cfg.body.head_mass == 2.0 and cfg.floor.stiffness == 2.0e4
-    assert cfg.body.total_mass == pytest.approx(10.46)
+    assert body.build_model(cfg.body).body_mass.sum() == pytest.approx(10.46)  # the model is built from the config
     limits = experiment.load(None, ["body.torque_limits={neck: 1.0}"]).body.torque_limits
     assert limits["neck"] == 1.0 and limits["hip"] == mjx_infant.Config().body.torque_limits["hip"]  # a partial map merges
+
+
+def test_a_config_written_under_the_old_section_name_still_loads(tmp_path):
+    """The CPG's section was called `gait` until 2026-12-21 (analysis.gait holds the gait metrics):
+    configs and run folders written then keep loading, and a resume's check sees no change."""
+    path = tmp_path / "old.yaml"
+    path.write_text("gait:\n  period: 0.8\n")
+    cfg = experiment.load(path)
+    assert cfg.cpg.period == 0.8 and cfg == experiment.load(None, ["cpg.period=0.8"])
+    with pytest.raises(ConfigError, match=r"'gait' in .*old.yaml.*the old name of 'cpg', which is given too"):
+        experiment.load(path, ["cpg.swing_duration=0.3"])
+    recorded = fingerprint.make(cfg)
+    recorded["config"]["gait"] = recorded["config"].pop("cpg")
+    (tmp_path / "fingerprint.json").write_text(json.dumps(recorded))
+    assert fingerprint.check(tmp_path / "fingerprint.json", cfg, accept=False, log=print) is None
+    changed = experiment.load(None, ["cpg.period=0.9"])
+    with pytest.raises(UsageError, match=r"cpg.period: 0.8 -> 0.9"):
+        fingerprint.check(tmp_path / "fingerprint.json", changed, accept=False, log=print)

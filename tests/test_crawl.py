@@ -29,7 +29,7 @@ def test_knees_step(crawl):
     """Each knee is off the floor for at least 70 % of its nominal swing, at least 15 mm up, lands
     ahead of where it lifted and slides at most 20 % of the stride while it supports."""
     cfg, inf, out = crawl
-    knees = steps.Knees(inf.model, cfg.gait.swing_duration, cfg.body.contact_radius)
+    knees = steps.Knees(inf.model, cfg.cpg.swing_duration, cfg.body.contact_radius)
     s = gait.summarize(out["hand-set"][1], cfg.analysis, knees=knees)  # strides after the 2 s transient
     for knee in steps.KNEES:
         assert s["knee_strides"][knee] >= 6, knee
@@ -69,7 +69,8 @@ def test_study_criteria_tell_the_crawl_from_the_fall(crawl):
     from mjx_infant.analysis import evaluation
 
     cfg, inf, out = crawl
-    mass = float(inf.model.body_subtreemass[1])
+    mass = inf.mass
+    assert mass == pytest.approx(9.46)  # Table 1's
     crawls = evaluation.measure(*out["hand-set"], cfg.analysis, mass)
     assert crawls["crawls"] and crawls["gait"] == "trot" and crawls["limit_cycle"] == "limit cycle"
     assert 0 < crawls["cost_of_transport"] < 100 and crawls["speed_m_per_s"] > 0.1

@@ -93,11 +93,11 @@ def test_simulate_writes_terms_and_traces(tmp_path):
     # touch-down, its tip in contact at two readings in a row (the 0.02 s debounce at 0.01 s control
     # steps) past half its swing, and then at phase exactly 0.
     contact, stance, phase = tr["tip_contact"], tr["stance"], tr["phase_limb"]
-    gait = mjx_infant.load().gait
-    duty, step = 1 - gait.swing_duration / gait.period, 2 * np.pi / gait.period * 0.01
+    cpg = mjx_infant.load().cpg
+    duty, step = 1 - cpg.swing_duration / cpg.period, 2 * np.pi / cpg.period * 0.01
     early = ~stance[:-1] & stance[1:] & (phase[:-1] < 2 * np.pi - 1.5 * step)
     assert early.any()
     np.testing.assert_array_equal(phase[1:][early], 0.0)
     assert np.all(contact[1:][early] & contact[:-1][early])
-    assert np.all(phase[:-1][early] >= 2 * np.pi * (duty + gait.min_swing_fraction * (1 - duty)) - step)
+    assert np.all(phase[:-1][early] >= 2 * np.pi * (duty + cpg.min_swing_fraction * (1 - duty)) - step)
     assert cli.main(["simulate", "--seconds", "1", "--out", str(out)]) == 2  # refuses to overwrite

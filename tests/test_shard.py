@@ -15,7 +15,8 @@ from tiny_runs import ROOT, set_args
 
 def _cmd(args, devices, cache):
     """The tiny run on MJX's JAX backend (the C engine runs in one process only: it refuses
-    --distributed), the program test_develop's reference compiles (the session's cache holds it)."""
+    --distributed), the program test_develop's reference compiles: the session's cache (conftest)
+    holds it for whichever of the two runs second."""
     env = dict(os.environ)
     if devices > 1:  # one device as in the test process, whose programs the cache then serves
         env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
@@ -54,11 +55,6 @@ def _close(a, b):
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("cache")  # shared, so each device count compiles once
-
-
-@pytest.fixture(scope="module")
 def one_device(tmp_path_factory, cache):
     run = tmp_path_factory.mktemp("one") / "run"
     _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 1, cache)
@@ -66,7 +62,8 @@ def one_device(tmp_path_factory, cache):
 
 
 def test_c_engine_on_two_devices_matches_one(tmp_path, cache):
-    """The C engine's callback under a sharded population (XLA calls it per shard)."""
+    """The C engine under a sharded population: XLA gathers the shards for its callback, which
+    runs on the first device, and splits the results again."""
     runs = [tmp_path / "one", tmp_path / "two"]
     for run, devices in zip(runs, (1, 2)):
         cmd, env = _cmd(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], devices, cache)

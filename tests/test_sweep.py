@@ -103,8 +103,8 @@ def test_numeric_keys_do_not_change_the_program():
         "anneal.jump=0.2", "anneal.initial=''", "anneal.init_spread=0.1", "anneal.random_start=[gamma, twist]",
         "objective.w=2.0",
         "objective.fall_penalty=1.0", "objective.power_ref=20.0", f"schedule.order={json.dumps(REVERSED)}",
-        "schedule.ramp=0", "schedule.stages.tones.alpha=0.7", "gait.period=0.8", "gait.arm_stride=0.05",
-        "gait.coupling=5.0", "reflex.extensor=3.0", "reflex.enabled=false", "tones.stiffness_scale=2.0"])
+        "schedule.ramp=0", "schedule.stages.tones.alpha=0.7", "cpg.period=0.8", "cpg.arm_stride=0.05",
+        "cpg.coupling=5.0", "reflex.extensor=3.0", "reflex.enabled=false", "tones.stiffness_scale=2.0"])
     assert experiment.static_signature(a) == experiment.static_signature(b)
     inf = mjx_infant.build(a)
     runs = [experiment.make_run(c, inf, chunk=1) for c in (a, b)]

@@ -23,9 +23,14 @@ def set_args(cache, engine="c"):
     return [a for s in sets(cache, engine) for a in ("--set", s)]
 
 
+def argv(*args, cache, engine="auto"):
+    """The CLI's arguments: `develop` runs configs/quick.yaml with the tiny run's settings."""
+    tiny = [str(ROOT / "configs/quick.yaml"), *set_args(cache, engine)] if args[0] == "develop" else []
+    return [args[0], *tiny, *args[1:]]
+
+
 def cmd(*args, cache, engine="auto"):
-    return [sys.executable, "-m", "mjx_infant.cli", *args[:1], *([str(ROOT / "configs/quick.yaml")]
-            + set_args(cache, engine) if args[0] == "develop" else []), *args[1:]]
+    return [sys.executable, "-m", "mjx_infant.cli", *argv(*args, cache=cache, engine=engine)]
 
 
 def job(*args, cache, engine="auto"):
@@ -33,8 +38,7 @@ def job(*args, cache, engine="auto"):
     (`jobs.develop._compiled`): for what needs no process of its own (no signal, no terminal)."""
     from mjx_infant import cli
 
-    argv = cmd(*args, cache=cache, engine=engine)[3:]
-    code = cli.main(argv)
+    code = cli.main(argv(*args, cache=cache, engine=engine))
     if code != 0:
         raise AssertionError(f"{args} exited {code}")
 

@@ -132,7 +132,7 @@ def evaluate(sweep_dir: str | Path, seconds: float = 10.0, chains: bool = True, 
                 params += [sim.space.from_unit(jax.numpy.asarray(x)) for x in xs]
                 which += [("chain", i) for i in range(len(xs))]
         terms, traces = sim.many(simulate.stack(params), jax.numpy.stack([jax.random.key(seed)] * len(params)))
-        mass = float(sim.infant.model.body_subtreemass[1])
+        mass = sim.infant.mass
         for j, (kind, chain) in enumerate(which):
             one = measure({k: v[j] for k, v in terms.items()}, {k: v[j] for k, v in traces.items()},
                           sim.cfg.analysis, mass)

@@ -43,7 +43,7 @@ def contacts(traces: dict, fell: bool, cfg, commanded) -> dict:
     a = cfg.analysis
     s = gait.summarize(traces, a, fell=fell)
     lags = [float(v) for v in np.asarray(s["phase"])[0, 1:]]
-    per_cycle = [cfg.gait.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period_s"].values()]
+    per_cycle = [cfg.cpg.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period_s"].values()]
     agrees = (not fell and all(np.isfinite(lags)) and all(_circ(m, c) <= a.phase_tol for m, c in zip(lags, commanded))
               and all(PER_CYCLE[0] <= v <= PER_CYCLE[1] for v in per_cycle))
     return {"gait": "fell" if fell else s["gait"], "diagonality_percent": finite_or_none(s["diagonality_percent"]),

@@ -19,10 +19,10 @@ def gait_metrics(terms: dict, traces: dict, infant: Infant, cfg: experiment.Conf
     """`gait.summarize` of the traces, knee steps included, plus the episode-level measures
     (body lengths per second, cost of transport, fall), JSON-ready: every NaN is None, with its
     reason under `reasons` (the same key); the phase matrices are nested dicts by limb."""
-    knees = steps.Knees(infant.model, cfg.gait.swing_duration, cfg.body.contact_radius)
+    knees = steps.Knees(infant.model, cfg.cpg.swing_duration, cfg.body.contact_radius)
     g = gait.summarize(traces, cfg.analysis, fell=bool(terms["fell"]), knees=knees)
     reasons = g.pop("reasons")
-    cot = motion.cost_of_transport(terms["power"], cfg.body.total_mass, terms["forward"])
+    cot = motion.cost_of_transport(terms["power"], infant.mass, terms["forward"])
     return _finite({
         **g, **{k: {a: dict(zip(LIMBS, row)) for a, row in zip(LIMBS, g[k].tolist())}
                 for k in ("phase", "phase_coherence")},

@@ -23,7 +23,7 @@ class Knees(NamedTuple):
     """What the knee steps need beside the traces."""
 
     model: mujoco.MjModel
-    swing_duration: float  # the CPG's nominal swing [s] (`gait.swing_duration`)
+    swing_duration: float  # the CPG's nominal swing [s] (`cpg.swing_duration`)
     radius: float  # of the knee spheres [m] (`body.contact_radius`)
 
 

@@ -1,4 +1,4 @@
-"""The controller's settings: the config sections of the pattern generator (`GaitConfig`), the
+"""The controller's settings: the config sections of the pattern generator (`CpgConfig`, the `cpg` section), the
 hand reflex (`ReflexConfig`) and the tones (`ToneConfig`), and `ControlKnobs`, their numbers as
 array leaves, so a sweep can vmap over them without recompiling."""
 from __future__ import annotations
@@ -15,7 +15,7 @@ from mjx_infant.errors import ConfigError
 
 
 @dataclass(frozen=True)
-class GaitConfig:
+class CpgConfig:
     """Pattern-generator settings that the optimiser does not tune."""
 
     period: float = param(1.0, lo=0.3, hi=5.0, doc="pacemaker cycle period [s]")
@@ -69,7 +69,7 @@ class ToneConfig:
 
 
 class ControlKnobs(NamedTuple):
-    """The numbers of GaitConfig, ReflexConfig and ToneConfig as array leaves, so sweeps can vmap them."""
+    """The numbers of CpgConfig, ReflexConfig and ToneConfig as array leaves, so sweeps can vmap them."""
 
     omega: jax.Array
     duty: jax.Array
@@ -87,7 +87,7 @@ class ControlKnobs(NamedTuple):
     stiffness: jax.Array  # scale of the tuned gains: the joints' stiffness relative to the tuned one
 
 
-def make(g: GaitConfig, r: ReflexConfig, t: ToneConfig) -> ControlKnobs:
+def make(g: CpgConfig, r: ReflexConfig, t: ToneConfig) -> ControlKnobs:
     on = 1.0 if r.enabled else 0.0
     f = jnp.float32
     return ControlKnobs(omega=f(2 * np.pi / g.period), duty=f(1 - g.swing_duration / g.period),

@@ -94,7 +94,7 @@ def check(path: Path, cfg: experiment.Config, accept: bool, log) -> dict | None:
     except (ValueError, KeyError, TypeError) as e:
         raise UsageError(f"{path} is damaged ({e}); it records what the run was started with, so the run cannot be "
                          "checked: restore the file, or start the run again with --overwrite") from None
-    changed = changes(recorded, now)
+    changed = changes({**recorded, "config": config.to_dict(recorded_cfg)}, now)  # under today's key names
     if not changed:
         return None
     listed = "; ".join(changed)

@@ -78,11 +78,6 @@ class BodyConfig:
             if v <= 0:
                 raise ConfigError(f"torque_limits.{k}: {v!r} must be > 0")
 
-    @property
-    def total_mass(self) -> float:
-        limbs = self.upper_arm_mass + self.lower_arm_mass + self.thigh_mass + self.shank_mass + self.foot_mass
-        return self.head_mass + self.torso_mass + 2 * limbs
-
 
 @dataclass(frozen=True)
 class SimConfig:

@@ -2,7 +2,10 @@
 
 The physics of one control step is a `jax.pure_callback` into a `mujoco.batch.Batch`: vmap hands
 the callback the whole population at once (`vmap_method="broadcast_all"`), which steps every
-simulation on MuJoCo's C thread pool, bit-identical at any thread count. The PD tones are
+simulation on MuJoCo's C thread pool, bit-identical at any thread count. Under a population
+sharded over several devices XLA still calls it once, on the first device, with the whole
+population (a `pure_callback` under automatic sharding runs on one device), so the C engine runs in
+one process: with several (`--distributed`) one host would step every simulation. The PD tones are
 computed in the callback at every physics step (`engine.pd_torque`, in float64), as the MJX
 engine computes them in JAX.
 
@@ -59,8 +62,8 @@ class Physics:
         self.upper, self.eyes = model.body("upper_body").id, int(infant.idx.eyes_site)
         self.nq, self.nv = model.nq, model.nv
         self._batches: dict[int, tuple] = {}
-        # XLA may call the callback from several threads at once (one per device's shard); a
-        # Batch serves one caller at a time.
+        # A Batch serves one caller at a time, and nothing stops a program from calling the
+        # callback from several threads (two rollouts of one program, or two programs).
         self._lock = threading.Lock()
 
     def batch(self, n: int):

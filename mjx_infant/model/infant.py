@@ -37,9 +37,14 @@ class Infant:
         return self.sim.impl
 
     @property
+    def mass(self) -> float:
+        """The whole body's mass [kg], as the simulation has it (the cost of transport's)."""
+        return float(self.model.body_mass.sum())
+
+    @property
     def weight(self) -> float:
-        """The whole body's weight [N]: the unit of the limbs' loads (`gait.load_feedback`)."""
-        return float(self.model.body_mass.sum() * -self.model.opt.gravity[2])
+        """The whole body's weight [N]: the unit of the limbs' loads (`cpg.load_feedback`)."""
+        return self.mass * float(-self.model.opt.gravity[2])
 
     @property
     def warp(self) -> bool:
