@@ -29,9 +29,8 @@ def cache(tmp_path_factory):
 
 # The slowest files first: the test runner hands whole files to its workers in the order they were
 # collected (--dist loadfile --no-loadscope-reorder; xdist's own order puts files with many tests
-# first), so these would otherwise start last and run alone at the end. test_shard compiles the
-# JAX-engine program that test_develop's reference then finds in the session's cache.
-SLOWEST = ("test_main_job.py", "test_shard.py", "test_faults.py", "test_develop.py")
+# first), so these would otherwise start last and run alone at the end.
+SLOWEST = ("test_main_job.py", "test_develop.py", "test_faults.py", "test_rollout.py")
 
 
 def pytest_collection_modifyitems(items):

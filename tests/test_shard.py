@@ -1,6 +1,7 @@
-"""The population sharded over simulated CPU devices against 1 device: MJX's JAX backend over 2
-processes of 2 devices each (a checkpoint saved there resumed on 1 device of 1 process), and the
-MuJoCo C engine over 2 devices of one process."""
+"""The population sharded over simulated CPU devices against 1 device, on the MuJoCo C engine: 2
+devices of one process, and 2 processes of 2 devices each (jax.distributed, a checkpoint saved
+there resumed on 1 device of 1 process). Each device's share of the chains goes to its own call of
+the engine's callback, so each host steps its own share."""
 import json
 import os
 import socket
@@ -10,26 +11,27 @@ import sys
 import numpy as np
 import pytest
 
-from tiny_runs import ROOT, set_args
+from tiny_runs import ROOT, argv, job
+
+# The CLI with the C engine's callback watched: the member count of every call it gets, into a file.
+WATCHED = """
+import json, sys
+from mjx_infant import cli
+from mjx_infant.model import c_engine
+seen, step = set(), c_engine.Physics._step
+def watched(self, bits, *rest):
+    seen.add(int(bits.size // bits.shape[-1]))
+    return step(self, bits, *rest)
+c_engine.Physics._step = watched
+code = cli.main(sys.argv[2:])
+open(sys.argv[1], "w").write(json.dumps(sorted(seen)))
+sys.exit(code)
+"""
 
 
-def _cmd(args, devices, cache):
-    """The tiny run on MJX's JAX backend (the C engine runs in one process only: it refuses
-    --distributed), the program test_develop's reference compiles: the session's cache (conftest)
-    holds it for whichever of the two runs second."""
-    env = dict(os.environ)
-    if devices > 1:  # one device as in the test process, whose programs the cache then serves
-        env["XLA_FLAGS"] = f"--xla_force_host_platform_device_count={devices}"
-    cmd = [sys.executable, "-m", "mjx_infant.cli", *args]
-    if args[0] == "develop":
-        cmd += set_args(cache, "jax")
-    return cmd, env
-
-
-def _run(args, devices, cache):
-    cmd, env = _cmd(args, devices, cache)
-    out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-3000:]
+def _cmd(record, devices, *args, cache):
+    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}")
+    return [sys.executable, "-c", WATCHED, str(record), *argv(*args, cache=cache, engine="c")], env
 
 
 def _metrics(run):
@@ -38,9 +40,8 @@ def _metrics(run):
 
 def _close(a, b):
     """Same decisions, and every number equal to float32 rounding carried through the physics: XLA
-    compiles a different program for 1 chain per device than for 4 on one, so sums may round
-    differently (~1e-7), and an 0.6 s rollout of the next iteration's proposals amplifies that to
-    a few 1e-5 (distance_max: 4e-5 relative measured)."""
+    compiles a different program for each layout, so the controller's sums may round differently
+    (~1e-7), and an 0.6 s rollout of the next iteration's proposals amplifies that (up to ~1e-5)."""
     ma, mb = _metrics(a), _metrics(b)
     assert [m["iteration"] for m in mb] == list(range(8))
     for x, y in zip(ma, mb):
@@ -57,40 +58,41 @@ def _close(a, b):
 @pytest.fixture(scope="module")
 def one_device(tmp_path_factory, cache):
     run = tmp_path_factory.mktemp("one") / "run"
-    _run(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], 1, cache)
+    job("develop", "--run-dir", str(run), cache=cache, engine="c")
     return run
 
 
-def test_c_engine_on_two_devices_matches_one(tmp_path, cache):
-    """The C engine under a sharded population: XLA gathers the shards for its callback, which
-    runs on the first device, and splits the results again."""
-    runs = [tmp_path / "one", tmp_path / "two"]
-    for run, devices in zip(runs, (1, 2)):
-        cmd, env = _cmd(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)], devices, cache)
-        out = subprocess.run([*cmd, "--set", "sim.impl=c"], cwd=ROOT, env=env, capture_output=True, text=True,
-                             timeout=600)  # the last --set wins
-        assert out.returncode == 0, out.stderr[-3000:]
-    assert "impl: c" in (runs[0] / "config.yaml").read_text()
-    _close(*runs)
+def test_c_engine_on_two_devices_matches_one(one_device, tmp_path, cache):
+    """4 chains on 2 devices: the callback steps 2 of each 4 paired rollouts (and 1 of each 2 of the
+    race's), never the whole batch, and the run matches the one-device run."""
+    run, record = tmp_path / "run", tmp_path / "calls.json"
+    cmd, env = _cmd(record, 2, "develop", "--run-dir", str(run), cache=cache)
+    out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert json.loads(record.read_text()) == [2, 4]  # 2P = 8 and 2K = 4 rollouts, split in two
+    assert "impl: c" in (run / "config.yaml").read_text()
+    _close(one_device, run)
 
 
 def test_two_processes_write_a_checkpoint_that_one_process_resumes(one_device, tmp_path, cache):
-    """jax.distributed on one machine: 2 processes x 2 CPU devices run the first half (every process
-    writes its shards of each orbax checkpoint), then one process on 1 device finishes it: a
-    checkpoint saved on 4 devices of 2 processes restores onto 1 device of 1."""
+    """jax.distributed on one machine: 2 processes x 2 CPU devices run the first half, each stepping
+    its own quarter-shares of the chains and writing its shards of each orbax checkpoint; then this
+    process, on 1 device, finishes it: a checkpoint saved on 4 devices of 2 processes restores onto 1."""
     run = tmp_path / "run"
     with socket.socket() as s:
         s.bind(("localhost", 0))
         port = s.getsockname()[1]
     procs = []
     for i in range(2):
-        cmd, env = _cmd(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--max-iterations", "4",
-                         "--distributed", "--coordinator", f"localhost:{port}", "--num-processes", "2",
-                         "--process-id", str(i)], 2, cache)
+        cmd, env = _cmd(tmp_path / f"calls-{i}.json", 2, "develop", "--run-dir", str(run), "--max-iterations", "4",
+                        "--distributed", "--coordinator", f"localhost:{port}", "--num-processes", "2",
+                        "--process-id", str(i), cache=cache)
         procs.append(subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err[-3000:]
+    for i in range(2):  # each host stepped 2 of the 8 paired rollouts and 1 of the race's 4, in every call
+        assert json.loads((tmp_path / f"calls-{i}.json").read_text()) == [1, 2]
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
-    _run(["resume", str(run)], 1, cache)
+    job("resume", str(run), cache=cache)
     _close(one_device, run)

@@ -3,9 +3,9 @@
 The physics of one control step is a `jax.pure_callback` into a `mujoco.batch.Batch`: vmap hands
 the callback the whole population at once (`vmap_method="broadcast_all"`), which steps every
 simulation on MuJoCo's C thread pool, bit-identical at any thread count. Under a population
-sharded over several devices XLA still calls it once, on the first device, with the whole
-population (a `pure_callback` under automatic sharding runs on one device), so the C engine runs in
-one process: with several (`--distributed`) one host would step every simulation. The PD tones are
+sharded over several devices the develop program calls it per device (`shard_map`,
+`optim.development`), so with several processes (`--distributed`) each host steps its own
+share of the chains on its own cores. The PD tones are
 computed in the callback at every physics step (`engine.pd_torque`, in float64), as the MJX
 engine computes them in JAX.
 
@@ -28,7 +28,6 @@ import mujoco
 import numpy as np
 from mujoco import batch as mj_batch
 
-from mjx_infant.errors import UsageError
 from mjx_infant.model import touch
 from mjx_infant.model.engine import Engine, Observation, pd_torque
 from mjx_infant.model.infant import Infant
@@ -62,8 +61,8 @@ class Physics:
         self.upper, self.eyes = model.body("upper_body").id, int(infant.idx.eyes_site)
         self.nq, self.nv = model.nq, model.nv
         self._batches: dict[int, tuple] = {}
-        # A Batch serves one caller at a time, and nothing stops a program from calling the
-        # callback from several threads (two rollouts of one program, or two programs).
+        # XLA calls the callback from several threads at once (one per device's share of the
+        # chains); a Batch serves one caller at a time.
         self._lock = threading.Lock()
 
     def batch(self, n: int):
@@ -119,9 +118,6 @@ class Physics:
 
 
 def make(infant: Infant, substeps: int) -> Engine:
-    if jax.process_count() > 1:
-        raise UsageError("sim.impl=c steps the population on this host's cores and runs in one process only; "
-                         "for a run over several processes (--distributed) set sim.impl=jax")
     phys = Physics(infant, substeps)
     m = phys.model
     data = mujoco.MjData(m)

@@ -15,6 +15,7 @@ from typing import Callable, NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
+from jax.sharding import PartitionSpec
 
 from mjx_infant.config import param
 from mjx_infant.control import rollout
@@ -165,7 +166,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
     # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
-    evaluate = jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None)))
+    evaluate = _per_device(jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None))), infant.engine == "c")
     steps = rollout.control_steps(infant, episode) * episode.control_substeps
     groups = _groups(space)
 
@@ -251,6 +252,25 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
 
     return Development(init=init, chunk=chunk, space=space, schedule=sched, strategy=strategy,
                        steps_per_rollout=steps, rollouts_per_iteration=P * (1 + paired) + 2 * K)
+
+
+def _per_device(evaluate: Callable, split: bool) -> Callable:
+    """`evaluate(params, keys, knobs)` with each device's share of the members in a call of its own
+    where `split` (the MuJoCo C engine): XLA runs a callback under automatic sharding once, on the
+    first device, with the whole population, so one host would step every simulation of a run over
+    several. Unchanged where the mesh (traced under `jax.set_mesh`) is one device or does not
+    divide the batch."""
+    if not split:
+        return evaluate
+
+    def call(params, keys, kn):
+        mesh = jax.sharding.get_abstract_mesh()
+        if mesh.empty or mesh.size == 1 or keys.shape[0] % mesh.size:
+            return evaluate(params, keys, kn)
+        member, whole = PartitionSpec(mesh.axis_names), PartitionSpec()
+        return jax.shard_map(evaluate, in_specs=(member, member, whole), out_specs=member,
+                             check_vma=False)(params, keys, kn)
+    return call
 
 
 def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
