@@ -1,6 +1,6 @@
-"""The controller's settings: the config sections of the pattern generator (`CpgConfig`, the `cpg` section), the
-hand reflex (`ReflexConfig`) and the tones (`ToneConfig`), and `ControlKnobs`, their numbers as
-array leaves, so a sweep can vmap over them without recompiling."""
+"""The controller's settings: the config sections of the pattern generator (`cpg`, `CpgConfig`),
+the hand reflex (`ReflexConfig`) and the tones (`ToneConfig`), and `ControlKnobs`, their numbers
+as array leaves, so a sweep can vmap over them without recompiling."""
 from __future__ import annotations
 
 from dataclasses import dataclass
