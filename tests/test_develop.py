@@ -19,7 +19,7 @@ import pytest
 from mjx_infant import ConfigError, cli
 
 from tiny_runs import ROOT, TINY  # noqa: E402
-from tiny_runs import cmd as _cmd, job as _job, run as _run, results as _results, same as _same, sets as _sets  # noqa: E402
+from tiny_runs import argv as _argv, cmd as _cmd, job as _job, run as _run, results as _results, same as _same  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -135,8 +135,7 @@ def test_a_full_disk_at_a_checkpoint_is_one_line_and_loses_nothing(reference, tm
         return save(self, step, *args, **kwargs)
 
     monkeypatch.setattr(ocp.CheckpointManager, "save", full_at_4)
-    argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run)]
-    assert cli.main(argv + [a for s in _sets(cache, "c") for a in ("--set", s)]) == 2
+    assert cli.main(_argv("develop", "--run-dir", str(run), cache=cache, engine="c")) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(err) == 1 and "could not save checkpoint step 4" in err[0] and "No space left" in err[0]
     assert "the last saved step is 2" in err[0]

@@ -22,12 +22,11 @@ from mjx_infant import cli
 from mjx_infant.jobs import develop, fingerprint, hooks, lock, runfolder, sweep
 from mjx_infant.jobs.runfolder import RunFolder
 
-from tiny_runs import ROOT, cmd, results, same, set_args
+from tiny_runs import ROOT, argv, cmd, results, same
 
 
 def _develop(run_dir, cache, *extra):
-    return cli.main(["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run_dir),
-                     *set_args(cache), *extra])
+    return cli.main(argv("develop", "--run-dir", str(run_dir), *extra, cache=cache, engine="c"))
 
 
 def _errors(capsys) -> list[str]:

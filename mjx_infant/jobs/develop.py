@@ -237,12 +237,11 @@ _KEEP = 4
 def _compiled(cfgs: list[experiment.Config], signature: str, mesh):
     """(Development, Programs, stacked knobs) of a group of configs with one static signature."""
     key = (signature, len(cfgs), mesh)
-    if key in _COMPILED:
-        dev, progs = _COMPILED.pop(key)
-        knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
-    else:
+    dev, progs = _COMPILED.pop(key, (None, None))
+    if dev is None:
         dev = experiment.make_run(cfgs[0], runs=len(cfgs))
-        knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
+    knobs = _stack([experiment.knobs(c, dev.space) for c in cfgs])
+    if progs is None:
         with jax.set_mesh(mesh):
             progs = programs.make(dev, knobs, cfgs[0].anneal.population, mesh)
     while len(_COMPILED) >= _KEEP:
