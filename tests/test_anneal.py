@@ -809,14 +809,61 @@ def test_a_population_started_on_a_fall_stands_by_the_stage_end(infant, monkeypa
     assert fell[-20:].mean() < 0.5, fell[-20:]
 
 
+def _fragile_rollout(space, stand=0.4):
+    """make_rollout's stand-in with two standing regions and flat falls elsewhere: near the
+    start, where the first unit coordinate exceeds 0.62, a point stands in only `stand` of the
+    initial states, each point on its own (as a knife-edged crawl's neighbours do); farther,
+    where the second exceeds 0.8, every point stands, at a slightly worse tracking."""
+    from mjx_infant.control.rollout import Result, Terms
+
+    def make(infant, sp, episode, worlds=1):
+        def rollout(p, key, g):
+            x = sp.to_unit(p)
+            lucky = jax.random.uniform(jax.random.fold_in(key, jnp.int32(x[0] * 2 ** 22))) < stand
+            robust = x[1] > 0.8
+            fell = ~(robust | ((x[0] > 0.62) & lucky))
+            tracking = jnp.where(fell, 1.0, jnp.where(robust, 0.3, 0.2))
+            zero = jnp.zeros((), jnp.float32)
+            return Result(Terms(tracking=tracking, forward=zero, distance=zero, power=zero, eye_height=zero,
+                                fell=fell, fall_time=zero, nonfinite=jnp.zeros((), bool), nonfinite_time=zero), None)
+        return rollout
+    return make
+
+
+def test_chains_restarted_at_a_rate_leave_a_fragile_first_stand_for_a_robust_one(infant, monkeypatch):
+    """The first standing region found stands in 40 % of the initial states; a robust one lies
+    farther off. Restarting every fallen chain at once (`restart_rate` 1) sends all chains to the
+    fragile region as soon as one stands there, and most seeds end the stage with most proposals
+    falling; at the default rate (0.2) fallen chains search on for a few iterations, find the
+    robust region, and every seed ends with fewer than half falling. 4 seeds per rate, measured:
+    0.54-0.67 on 3 of 4 at rate 1 (the fourth found the robust region first), 0.12-0.27 at 0.2."""
+    from mjx_infant import experiment
+    from mjx_infant.optim import development
+
+    base = ["anneal.mode=chains", "anneal.population=16", "anneal.best_evals=2",
+            "schedule.order=[efficient]", "schedule.stages.efficient.iterations=60"]
+    cfgs = [experiment.load(None, [*base, f"anneal.seed={seed}", f"anneal.restart_rate={rate}"])
+            for rate in (1.0, 0.2) for seed in range(4)]
+    monkeypatch.setattr(development.rollout, "make_rollout", _fragile_rollout(experiment.space(cfgs[0])))
+    dev = experiment.make_run(cfgs[0], infant, chunk=60)
+    kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in cfgs])
+    state = jax.jit(jax.vmap(dev.init))(kn)
+    state, m = jax.jit(jax.vmap(dev.chunk))(state, kn)
+    end = np.asarray(m["fell_mean"])[:, -12:].mean(axis=1)  # the stage's last fifth
+    robust = np.mean(np.asarray(state.search.x)[..., 1] > 0.8, axis=1)
+    at_once, at_rate = end[:4], end[4:]
+    assert np.sum(at_once > 0.5) >= 3, end
+    assert np.all(at_rate < 0.5) and np.all(robust[4:] > 0.5), (end, robust)
+
+
 def test_a_fallen_chain_restarts_from_a_standing_chain():
     """After the Metropolis test, each chain whose current point fell (a rejected proposal from a
-    fallen point, or an accepted one that fell) takes the point, cost, aux and step size of a
-    standing chain drawn uniformly; standing chains and every chain's best stay; with no chain
-    standing nothing moves."""
+    fallen point, or an accepted one that fell) takes, with probability `restart_rate`, the point,
+    cost, aux and step size of a standing chain drawn uniformly; standing chains and every chain's
+    best stay; with no chain standing nothing moves."""
     P = 400
     annealer = Chains(pop_size=P, num_dims=1)
-    params = params_for(annealer, t0=1e-3, cooling=1.0, adapt_rate=0.0)
+    params = params_for(annealer, t0=1e-3, cooling=1.0, adapt_rate=0.0, restart_rate=1.0)
     x0 = jnp.linspace(0.0, 1.0, P)[:, None]
     f0 = jnp.arange(P, dtype=jnp.float32)
     state = init(annealer, jax.random.key(1), x0, f0, params, aux0={"source": jnp.arange(P)})
@@ -839,6 +886,15 @@ def test_a_fallen_chain_restarts_from_a_standing_chain():
     best = np.asarray(f0).copy()
     best[5] = -1.0
     np.testing.assert_array_equal(np.asarray(out.best_f), best)  # each chain's best stays its own
+    # at restart_rate 0.25 about a quarter of the 398 fallen chains restart (binomial: SD 8.6), the rest stay
+    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params._replace(restart_rate=jnp.asarray(0.25)),
+               aux_new={"source": jnp.full(P, -1)}, valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    source = np.asarray(out.aux["source"])
+    fallen = np.setdiff1d(np.arange(P), [3, 7])
+    restarted = np.isin(source[fallen], [3, 7])
+    assert 70 < restarted.sum() < 130
+    stayed = fallen[~restarted]
+    np.testing.assert_array_equal(source[stayed], np.where(stayed == 5, -1, stayed))
     # none standing: the state is the Metropolis step's alone
     out = tell(annealer, s1, x_new, jnp.asarray(f_new), params, aux_new={"source": jnp.full(P, -1)},
                valid=jnp.zeros(P, bool), standing=jnp.zeros(P, bool))

@@ -43,6 +43,7 @@ class SAParams(NamedTuple):
     max_fall: jax.Array = 1.0  # the step size shrinks while more steps than this from standing points fall
     sigma_fall_min: jax.Array = 1e-5  # the floor of that shrink (sigma_min bounds the acceptance's)
     selection: jax.Array = 0.0  # "chains": strength of the resampling after each Metropolis step; 0: none
+    restart_rate: jax.Array = 0.2  # "chains": probability per iteration that a chain whose point fell restarts
     step_scale: jax.Array = 1.0  # () or (n,): each coordinate's step, relative to sigma
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
 
@@ -176,7 +177,7 @@ class Annealer(Strategy):
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
                         stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0),
                         sigma_fall_min=jnp.asarray(1e-5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
-                        jump=jnp.asarray(0.0))
+                        jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2))
 
     # --- what a mode decides ------------------------------------------------------------------
 
@@ -192,7 +193,7 @@ class Annealer(Strategy):
         """(P,) the acceptance and fall signals each member's step size adapts on; its own by default."""
         return accepted, fell
 
-    def _rescue(self, key, down: jax.Array) -> jax.Array | None:
+    def _rescue(self, key, down: jax.Array, params: SAParams) -> jax.Array | None:
         """(P,) the member whose state each member takes when `down` ((P,) bool) marks the current
         points that fell (chains' restarts), or None: none by default."""
         return None
@@ -311,7 +312,7 @@ class Annealer(Strategy):
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,
                                                                      params.t_min), state.temperature).astype(dtype)
-        rescue = self._rescue(jax.random.fold_in(k_swap, 1), down)
+        rescue = self._rescue(jax.random.fold_in(k_swap, 1), down, params)
         if rescue is not None:
             x, f, sigma, aux = _take(rescue, x, f, sigma, aux)
         scale = self._resample_scale(params, state.temperature, temperature)

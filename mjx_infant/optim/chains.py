@@ -17,12 +17,15 @@ from mjx_infant.optim.anneal import Annealer, SAParams
 class Chains(Annealer):
     modes = ("chains",)
 
-    def _rescue(self, key, down):
-        """A fallen chain takes a standing chain's state, drawn uniformly (none where none stands):
-        from a fallen point the falls of its steps carry no signal for the step size, and most
-        changes of a fallen crawl fall alike, so the chain would random-walk among falls."""
+    def _rescue(self, key, down, params):
+        """A fallen chain takes a standing chain's state, drawn uniformly (none where none stands),
+        with probability `restart_rate` per iteration: from a fallen point the falls of its steps
+        carry no signal for the step size, and most changes of a fallen crawl fall alike, so the
+        chain would random-walk among falls; but restarting every fallen chain at once sends them
+        all to the first point that stood, however fragile, and no chain searches on."""
         donor = jax.random.categorical(key, jnp.where(down, -jnp.inf, 0.0), shape=down.shape)
-        return jnp.where(down & ~jnp.all(down), donor, jnp.arange(self.pop_size))
+        now = jax.random.uniform(jax.random.fold_in(key, 1), down.shape) < params.restart_rate
+        return jnp.where(down & now & ~jnp.all(down), donor, jnp.arange(self.pop_size))
 
     def _resample_scale(self, params: SAParams, t_old: jax.Array, t_new: jax.Array) -> jax.Array:
         return params.selection / t_old

@@ -60,6 +60,9 @@ class AnnealConfig:
     selection: float = param(0.0, lo=0.0, hi=100.0,
                              doc="resample the chains toward their winners after each step, with weights "
                                  "exp(-selection (U - min U) / T) (0: independent chains; chains only)")
+    restart_rate: float = param(0.2, lo=0.0, lo_open=True, hi=1.0,
+                                doc="chains: probability per iteration that a chain whose current point fell "
+                                    "restarts from a standing chain's state")
     ladder_ratio: float = param(1.5, lo=1.0, doc="tempering: temperature ratio between rungs")
     rungs: int = param(8, lo=1, doc="tempering: rungs per replica (the ladder spans ladder_ratio**(rungs-1))")
     noise: str = param("paired", choices=("paired", "stored"),
@@ -129,7 +132,7 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
                            stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
-                           sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
+                           sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection), restart_rate=f(cfg.restart_rate),
                            step_scale=jnp.asarray(scale), jump=f(cfg.jump))
 
 

@@ -68,7 +68,7 @@ params:
   twist_bounds:
   - 0.0
   - 0.5
-gait:
+cpg:
   period: 1.0
   swing_duration: 0.25
   arm_stride: 0.08
@@ -180,6 +180,7 @@ anneal:
   twist_step: 1.0
   jump: 0.05
   selection: 0.0
+  restart_rate: 0.2
   ladder_ratio: 1.5
   rungs: 8
   noise: paired
