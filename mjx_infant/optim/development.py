@@ -132,8 +132,8 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
                            sigma_min=f(cfg.sigma_min), sigma_max=f(cfg.sigma_max),
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
                            stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
-                           sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection), restart_rate=f(cfg.restart_rate),
-                           step_scale=jnp.asarray(scale), jump=f(cfg.jump))
+                           sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
+                           restart_rate=f(cfg.restart_rate), step_scale=jnp.asarray(scale), jump=f(cfg.jump))
 
 
 def _groups(sp: Space) -> dict[str, np.ndarray]:
