@@ -1,8 +1,8 @@
 """The develop job end to end: resume equality (three ways), metrics continuity, refusals, the folder
 lock, a broken checkpoint, a full disk, and a run whose population is all non-finite. The job's
 behaviours run on the MuJoCo C engine; MJX's JAX backend runs the two that depend on the engine's
-program (a whole run, and the exact resume after kill -9 mid-chunk), on shorter episodes, since
-its compile dominates."""
+program (a whole run, and the exact resume after kill -9 mid-chunk), with 2 chains on shorter
+episodes, since its compile dominates."""
 import errno
 import json
 import os

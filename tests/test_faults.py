@@ -22,7 +22,7 @@ from mjx_infant import cli
 from mjx_infant.jobs import develop, fingerprint, hooks, lock, runfolder, sweep
 from mjx_infant.jobs.runfolder import RunFolder
 
-from tiny_runs import ROOT, argv, cmd, results, same
+from tiny_runs import ROOT, argv, cmd, job, results, same
 
 
 def _develop(run_dir, cache, *extra):
@@ -302,8 +302,7 @@ def test_a_full_disk_at_a_groups_first_save_does_not_strand_the_sweep(tmp_path, 
 def test_a_sweep_killed_at_random_moments_resumes_bit_for_bit(tmp_path, cache):
     path = _sweep_file(tmp_path, cache, {"anneal.seed": [0, 1]})
     straight = tmp_path / "straight"
-    subprocess.run(cmd("sweep", str(path), "--sweep-dir", str(straight), cache=cache), cwd=ROOT, check=True,
-                   capture_output=True, timeout=600)
+    job("sweep", str(path), "--sweep-dir", str(straight), cache=cache)  # in this process: no signal to take
     killed = tmp_path / "killed"
     rng = random.Random(32)
     proc = subprocess.Popen(cmd("sweep", str(path), "--sweep-dir", str(killed), cache=cache), cwd=ROOT,

@@ -1,5 +1,6 @@
 """The tiny develop run the job tests share: 4 chains, 0.6 s episodes, 4 stages x 2 iterations, a
-chunk of 2, a checkpoint every 2, on the MuJoCo C engine (MJX's JAX backend on 0.2 s episodes);
+chunk of 2, a checkpoint every 2, on the MuJoCo C engine (MJX's JAX backend: 2 chains on 0.2 s
+episodes, so that the search's 2P rollouts and the race's 2K are one batch size, one rollout to compile);
 how to run it in this process or as a subprocess, and how to compare two run folders bit for bit."""
 import json
 import subprocess
@@ -11,7 +12,7 @@ TINY = ["anneal.population=4", "episode.seconds=0.6", "schedule.stages.tones.ite
         "schedule.stages.primitive.iterations=2", "schedule.stages.efficient.iterations=2",
         "schedule.stages.bipedal.iterations=2", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"]
 # Per engine, what it runs on top of TINY.
-ENGINE_SETS = {"auto": [], "c": [], "jax": ["episode.seconds=0.2"]}
+ENGINE_SETS = {"auto": [], "c": [], "jax": ["episode.seconds=0.2", "anneal.population=2"]}
 
 
 def sets(cache, engine):

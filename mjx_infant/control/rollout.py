@@ -34,7 +34,7 @@ from mjx_infant.config import param
 from mjx_infant.control import cpg, reflex, targets
 from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.params import Params, Space
-from mjx_infant.model import physics
+from mjx_infant.model import engine, physics
 from mjx_infant.model.infant import Infant
 
 
@@ -108,7 +108,8 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
     def _episode(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
         kp, kd = space.joint_gains(p)
         kp, kd = kp * g.stiffness, kd * g.stiffness
-        d0 = eng.init(episode.init_noise * jax.random.normal(key, (len(didx),)))
+        noise = episode.init_noise * jax.random.normal(key, (len(didx),))
+        d0 = eng.init(noise)
         x0 = eng.observe(d0).qpos[0]
         c0 = cpg.init(p.gamma, p.gamma_b, g.duty)
         zero = jnp.zeros((), jnp.float32)
@@ -151,7 +152,7 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
                              base=obs.qpos[:3], quat=obs.qpos[3:7], qpos=obs.qpos)
             return (d, c, held, activation, acc), out
 
-        carry = (d0, c0, held0, jnp.zeros(2, jnp.float32), acc0)
+        carry = engine.varying((d0, c0, held0, jnp.zeros(2, jnp.float32), acc0), noise[0])
         (_, _, _, _, acc), tr = jax.lax.scan(control_step, carry, jnp.arange(n_ctrl))
         acc = acc._replace(eye_height=acc.eye_height / (n_ctrl * dt_ctrl))
         return Result(terms=acc, traces=tr)

@@ -44,3 +44,11 @@ def pd_torque(kp, kd, target, q, qd, extra, limit, xp=jnp):
     """Eqs. 14-15, T = K_P (target - q) - K_D qd saturated at +-limit, plus the reflex torque
     `extra`, saturated again. `xp`: jax.numpy or numpy (the C engine runs it on the host)."""
     return xp.clip(xp.clip(kp * (target - q) - kd * qd, -limit, limit) + extra, -limit, limit)
+
+
+def varying(tree, witness: jax.Array):
+    """`tree` bit for bit, each leaf made to depend on `witness`: under vmap, a scan whose initial
+    carry is batched in every leaf batches its body once, where a leaf that only becomes batched
+    in the body costs a second pass at every level of nested scans (tracing time, not results)."""
+    same = witness == witness  # False only for NaN, where both branches are the leaf anyway
+    return jax.tree.map(lambda a: jnp.where(same, a, a), tree)
