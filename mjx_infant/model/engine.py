@@ -49,6 +49,11 @@ def pd_torque(kp, kd, target, q, qd, extra, limit, xp=jnp):
 def varying(tree, witness: jax.Array):
     """`tree` bit for bit, each leaf made to depend on `witness`: under vmap, a scan whose initial
     carry is batched in every leaf batches its body once, where a leaf that only becomes batched
-    in the body costs a second pass at every level of nested scans (tracing time, not results)."""
+    in the body costs a second pass at every level of nested scans (tracing time, not results).
+    An engine's state merges through its own `where` (Warp's `mjx.Data` has unbatched fields)."""
     same = witness == witness  # False only for NaN, where both branches are the leaf anyway
-    return jax.tree.map(lambda a: jnp.where(same, a, a), tree)
+
+    def state(a):
+        return hasattr(a, "where") and not isinstance(a, jax.Array)
+
+    return jax.tree.map(lambda a: a.where(same, a) if state(a) else jnp.where(same, a, a), tree, is_leaf=state)
