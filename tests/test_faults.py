@@ -139,6 +139,21 @@ def test_a_full_disk_at_the_first_save_removes_the_new_folder_and_the_same_comma
     same(reference, run)
 
 
+def test_a_full_disk_at_the_first_save_after_step_0_keeps_the_folder_and_resume_is_exact(
+        reference, tmp_path, cache, monkeypatch, capsys):
+    """Step 0 is saved, step 2 finds the disk full: the folder, its config and step 0 stay, and the
+    advised resume goes on from step 0 to the same results (issue 43, item 1: the folder went)."""
+    run = tmp_path / "run"
+    _fail_checkpoint_at(monkeypatch, 2)
+    assert _develop(run, cache) == 2
+    errors = _errors(capsys)
+    assert len(errors) == 1 and "the last saved step is 0" in errors[0], errors
+    assert (run / "config.yaml").is_file() and RunFolder(run).checkpoint_steps() == [0]
+    monkeypatch.undo()
+    assert cli.main(["resume", str(run)]) == 0
+    same(reference, run)
+
+
 def test_an_unwritable_job_log_falls_back_to_the_terminal_without_tracebacks(tmp_path, capsys):
     entry = "saving failed:\nTraceback (most recent call last):\n  File \"x.py\", line 1\nValueError: disk full\n" * 3
     assert not runfolder.append_log(tmp_path / "missing" / "job.log", entry)

@@ -67,10 +67,10 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
         try:
             return _run_group([folder], fresh=True, max_iterations=max_iterations)
         except BaseException:
-            # a run that stopped before its first iteration was saved (out of memory, a population the
-            # devices cannot split) leaves nothing worth resuming: the folder it made goes, so the retry
-            # needs no --overwrite
-            if new and processes.is_primary() and max(folder.checkpoint_steps(), default=0) == 0:
+            # a run that stopped before it saved any step (out of memory, a population the devices
+            # cannot split, a full disk at step 0) leaves nothing worth resuming: the folder it made
+            # goes, so the retry needs no --overwrite. A saved step 0 is a start to resume from.
+            if new and processes.is_primary() and not folder.checkpoint_steps():
                 shutil.rmtree(folder.path, ignore_errors=True)
             raise
 
