@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mjx_infant import config
-from mjx_infant.analysis import contacts, gait, motion, phases, roll
+from mjx_infant.analysis import contacts, gait, hildebrand, motion, phases, roll
 from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.model.body import LIMBS
 
@@ -127,7 +127,8 @@ def nan_without_reason(summary):
 
 SUMMARY_KEYS = {
     "window_s", "strides", "duty_factor", "stride_period_s", "stride_period_cv", "phase",
-    "phase_coherence", "diagonality_percent", "gait", "diagonal_in_phase", "speed_m_per_s",
+    "phase_coherence", "diagonality_percent", "gait", "diagonal_in_phase", "hildebrand", "fore_duty_percent",
+    "hind_duty_percent", "speed_m_per_s",
     "section_points", "roll_amplitude_rad", "roll_return_spread", "roll_return_multiplier",
     "limit_cycle", "reasons",
 }
@@ -335,6 +336,124 @@ def test_jittered_trot_has_no_consistent_phase():
     assert s["gait"] == "irregular"
     assert s["diagonal_in_phase"] is False
     assert "consistent phase" in s["reasons"]["diagonal_in_phase"]
+
+
+# --------------------------------------------------------------------------------------------
+# Hildebrand's full names and the support-optimal lines
+# --------------------------------------------------------------------------------------------
+
+def symmetrical(d):
+    """Offsets of a symmetrical gait with diagonality d [%]: LL 0, LA d, RL 1/2, RA 1/2 + d."""
+    x = d / 100.0
+    return (x, 0.5 + x, 0.0, 0.5)
+
+
+LS, DS = "lateral-sequence", "diagonal-sequence"
+
+
+@pytest.mark.parametrize("d, name", [
+    (0.0, "pace"), (5.0, "pace"), (95.0, "pace"),               # within phase_tol of 0 / 100
+    (12.0, f"{LS} lateral couplets"), (18.0, f"{LS} lateral couplets"),
+    (19.0, f"{LS} singlefoot"), (25.0, f"{LS} singlefoot"), (31.0, f"{LS} singlefoot"),  # 25 +- 1/16 cycle
+    (32.0, f"{LS} diagonal couplets"), (38.0, f"{LS} diagonal couplets"),  # 38: outside the trot's 40-60
+    (42.0, "trot"), (50.0, "trot"), (58.0, "trot"),
+    (62.0, f"{DS} diagonal couplets"), (68.0, f"{DS} diagonal couplets"),
+    (69.0, f"{DS} singlefoot"), (75.0, f"{DS} singlefoot"), (81.0, f"{DS} singlefoot"),
+    (82.0, f"{DS} lateral couplets"), (88.0, f"{DS} lateral couplets"),
+])
+@pytest.mark.parametrize("duty", [0.75, 0.6])
+def test_hildebrand_names_of_symmetrical_gaits(d, name, duty):
+    """Footfalls at a known D on a 1 s stride (every offset a whole number of samples, so the
+    measured D is d): the name, D and the duty factors of fore and hind limbs."""
+    s = gait.summarize(crawl(symmetrical(d), period=1.0, duty=duty, seconds=14.0))
+    assert circ_err(s["diagonality_percent"] / 100.0, d / 100.0) < 0.002
+    assert s["hildebrand"] == name and s["reasons"]["hildebrand"] is None
+    assert s["hind_duty_percent"] == pytest.approx(100 * duty, abs=1.0)
+    assert s["fore_duty_percent"] == pytest.approx(100 * duty, abs=1.0)
+    # the refinement keeps classify_gait's sequence: LS below 50, DS above, trot and pace as they were
+    coarse = {"trot": "trot", "pace": "pace", LS: "lateral-sequence walk", DS: "diagonal-sequence walk"}
+    assert s["gait"] == coarse[name if name in ("trot", "pace") else name.split(" ")[0]]
+    assert s["diagonal_in_phase"] is (name == "trot")
+
+
+@pytest.mark.parametrize("offsets, name", [
+    (BOUND, "bound/gallop"), (GALLOP, "bound/gallop"), ((0.0, 0.0, 0.0, 0.0), "bound/gallop"),  # pronk
+    ((0.0, 0.3, 0.1, 0.8), "irregular"),
+])
+def test_hildebrand_keeps_the_other_names(offsets, name):
+    s = gait.summarize(crawl(offsets, seconds=14.0))
+    assert s["gait"] == s["hildebrand"] == name
+    assert s["reasons"]["hildebrand"] == s["reasons"]["gait"]
+
+
+def test_hildebrand_boundaries_and_duties():
+    walk = {LS: "lateral-sequence walk", DS: "diagonal-sequence walk"}
+    for d, couplets in ((18.74, "lateral couplets"), (18.75, "singlefoot"), (31.25, "singlefoot"),
+                        (31.26, "diagonal couplets")):
+        assert hildebrand.name(walk[LS], d) == f"{LS} {couplets}"
+        assert hildebrand.name(walk[DS], 100.0 - d) == f"{DS} {couplets}"  # the mirror image about 50
+    assert hildebrand.name(walk[LS], 30.0, singlefoot_tol=0.02) == f"{LS} diagonal couplets"
+    assert {hildebrand.name(g, 50.0) for g in phases.GAITS} <= set(hildebrand.NAMES)
+    # fore and hind duties apart: arms 0.6, legs 0.8 of the stride
+    tr = crawl(symmetrical(25.0), duty=0.6, seconds=14.0)
+    tr["tip_contact"][:, 2:] = contact_pattern(tr["time"], symmetrical(25.0), duty=0.8)[:, 2:]
+    s = gait.summarize(tr)
+    assert s["fore_duty_percent"] == pytest.approx(60.0, abs=1.0)
+    assert s["hind_duty_percent"] == pytest.approx(80.0, abs=1.0)
+    assert s["hildebrand"] == f"{LS} singlefoot"
+    short = gait.summarize(crawl(TROT, seconds=2.5))  # no whole stride: no duty
+    assert np.isnan(short["hind_duty_percent"]) and "legs" in short["reasons"]["hind_duty_percent"]
+
+
+def test_bands_cover_the_names_in_order():
+    b = hildebrand.bands(A.phase_tol)
+    assert b[0][1] == 0.0 and b[-1][2] == 100.0
+    assert all(b[k][2] == b[k + 1][1] and b[k][1] < b[k][2] for k in range(len(b) - 1))
+    for band, lo, hi in b:  # a symmetrical walk inside each band, away from its edges, takes its name
+        d = (lo + hi) / 2
+        coarse = ("pace" if band == "pace" else "trot" if band == "trot" else
+                  "lateral-sequence walk" if d < 50 else "diagonal-sequence walk")
+        assert hildebrand.name(coarse, d) == band
+    assert [lo for band, lo, _ in b if band == "trot"] == [40.0]
+
+
+def test_support_optimal_lines():
+    """Cartmill et al. 2002 at S_hind = S_fore = S: at S = 75 the LS walks' optimum is the singlefoot
+    D = 25, at S = 60 the lateral couplets' D = 10 and the diagonal couplets' D = 40, and only as S
+    nears 50 does the LS diagonal-couplets optimum reach the trot; each line only in its own band."""
+    lines = hildebrand.support_optimal(np.array([50.0, 60.0, 75.0, 90.0]))
+    lc, dc, ds = (lines[k] for k in hildebrand.SUPPORT_OPTIMAL)
+    np.testing.assert_allclose(lc[1:3], [10.0, 25.0])
+    np.testing.assert_allclose(dc[:3], [50.0, 40.0, 25.0])
+    np.testing.assert_allclose(ds[:3], [50.0, 60.0, 75.0])
+    assert np.isnan(lc[3]) and np.isnan(dc[3]) and np.isnan(ds[3])  # S = 90: D 40, 10, 90 leave the bands
+    # S_fore enters the LS diagonal-couplets line alone
+    split = hildebrand.support_optimal(70.0, fore=55.0)
+    assert split[list(hildebrand.SUPPORT_OPTIMAL)[1]] == pytest.approx(45.0)
+    assert split[list(hildebrand.SUPPORT_OPTIMAL)[0]] == pytest.approx(20.0)
+
+
+def test_hildebrand_figure_draws_the_points(tmp_path):
+    """The diagram is drawn, and its points land where their (duty, D) say: a trot at (75, 50) and a
+    pace at (60, 3), against the same figure without points."""
+    from PIL import Image
+
+    from mjx_infant.analysis import figures
+
+    trot, pace = gait.summarize(crawl(TROT)), gait.summarize(crawl(PACE, duty=0.6))
+    figures.fig_hildebrand({"trot": [trot], "pace": [pace, gait.summarize(crawl(TROT, seconds=1.5))]},
+                           tmp_path / "h.png", A.phase_tol, "test")
+    figures.fig_hildebrand({"trot": [], "pace": []}, tmp_path / "empty.png", A.phase_tol, "test")
+    a = np.asarray(Image.open(tmp_path / "h.png").convert("RGB"), float)
+    b = np.asarray(Image.open(tmp_path / "empty.png").convert("RGB"), float)
+    assert a.shape == b.shape and a.shape[0] > 400 and a.std() > 20
+    plot = slice(0, int(0.65 * a.shape[1]))  # the diagram's axes; the legend (whose counts differ) is right of them
+    changed = np.argwhere(np.abs(a[:, plot] - b[:, plot]).sum(axis=2) > 60)
+    assert changed.size
+    top = changed[changed[:, 0] < changed[:, 0].min() + 10]  # the trot's marker: D 50, duty 75
+    bottom = changed[changed[:, 0] > changed[:, 0].max() - 10]  # the pace's: D 3, duty 60
+    assert bottom[:, 0].mean() - top[:, 0].mean() > 0.3 * a.shape[0]
+    assert top[:, 1].mean() > bottom[:, 1].mean() + 0.1 * a.shape[1]  # 75 % lies right of 60 %
 
 
 # --------------------------------------------------------------------------------------------
@@ -572,7 +691,8 @@ def test_docs_state_the_defaults_of_the_code():
         code = (getattr(A, attr) if module == "analysis"
                 else getattr(importlib.import_module(f"mjx_infant.analysis.{module}"), attr))
         assert float(value) == code, f"docs/analysis.md says {name} = {value}, the code {code}"
-    thresholds = {f"{m.__name__.rsplit('.', 1)[1]}.{k}" for m in (contacts, phases, roll) for k, v in vars(m).items()
+    thresholds = {f"{m.__name__.rsplit('.', 1)[1]}.{k}" for m in (contacts, phases, hildebrand, roll)
+                  for k, v in vars(m).items()
                   if k.isupper() and isinstance(v, (int, float)) and k not in ("LA", "RA", "LL", "RL")}
     assert {f"analysis.{k}" for k in vars(A)} | thresholds <= set(rows)
 

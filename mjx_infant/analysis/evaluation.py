@@ -3,7 +3,8 @@ measured on the same criteria, whatever objective its arm was trained under, and
 common score.
 
 - crawls: forward at least `CRAWL_DISTANCE` in the first `CRAWL_SECONDS` without falling;
-- the gait (`gait.summarize`, after the analysis transient): name, Hildebrand's D, the largest
+- the gait (`gait.summarize`, after the analysis transient): name, Hildebrand's full name, D and the
+  legs' duty factor (his diagram's axes), the largest
   stride-period CV over the limbs, the roll limit-cycle verdict, the speed after the transient;
 - cost of transport: the actuators' work over the episode / (body weight x forward distance).
 
@@ -51,7 +52,8 @@ def measure(terms: dict, traces: dict, cfg: experiment.AnalysisConfig, mass: flo
         "crawls": bool(forward_5 >= CRAWL_DISTANCE and fall_time > CRAWL_SECONDS),
         "forward_5s": forward_5, "forward": float(terms["forward"]), "fell": fell,
         "fall_time_s": fall_time if fell else None,
-        "gait": s["gait"], "diagonality_percent": finite_or_none(s["diagonality_percent"]),
+        "gait": s["gait"], "hildebrand": s["hildebrand"], "hind_duty_percent": finite_or_none(s["hind_duty_percent"]),
+        "diagonality_percent": finite_or_none(s["diagonality_percent"]),
         "diagonal_in_phase": s["diagonal_in_phase"],
         "stride_period_cv_max": max(cv) if len(cv) == 4 else None, "limit_cycle": s["limit_cycle"],
         "speed_m_per_s": finite_or_none(s["speed_m_per_s"]),

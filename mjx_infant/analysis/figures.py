@@ -1,12 +1,13 @@
-"""The paper's figures (section 5, Figs. 5-13) from a run's metrics and its re-simulations, drawn
-headless (matplotlib's Agg backend, imported only when a figure is drawn)."""
+"""The paper's figures (section 5, Figs. 5-13) from a run's metrics and its re-simulations, and
+Hildebrand's diagram of any gait metrics, drawn headless (matplotlib's Agg backend, imported only
+when a figure is drawn)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from mjx_infant.analysis import contacts, roll
+from mjx_infant.analysis import contacts, hildebrand, roll
 from mjx_infant.analysis.results import RunResults
 from mjx_infant.experiment import AnalysisConfig
 from mjx_infant.model.body import LIMBS
@@ -150,7 +151,7 @@ def fig_gait_diagram(sims: dict, path: Path, cfg: AnalysisConfig = AnalysisConfi
         ax.set_yticks(range(4), LIMBS, fontsize=8)
         ax.set_title(LABEL[name], fontsize=9)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Hildebrand gait diagram: stance (tip on the floor, debounced) per limb")
+    fig.suptitle("Footfall diagram: stance (tip on the floor, debounced) per limb")
     save_figure(fig, path)
 
 
@@ -162,3 +163,89 @@ def fig_strip(inf, sims: dict, path: Path, name: str):
     tr = sims[name][1]
     img = render.strip(inf.model, tr["qpos"], tr["time"], count=6)
     Image.fromarray(img).save(path)
+
+
+BAND_COLOURS = {"pace": "#dcdcdc", "lateral couplets": "#fbe3cc", "singlefoot": "#fff4bf",
+                "diagonal couplets": "#dcefd6", "trot": "#b9ddb0"}
+SHORT_SEQUENCE = {"lateral-sequence": "LS", "diagonal-sequence": "DS"}
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">")
+
+
+def hildebrand_axes(ax, tol: float, xlim=(20.0, 100.0)) -> list:
+    """Hildebrand's diagram on ``ax`` (hindlimb duty factor [%] on x, D [%] on y): the named bands of
+    D (`hildebrand.bands` at ``tol``), the walk/run boundary at duty 50 %, Cartmill et al.'s
+    support-optimal lines (S_hind = S_fore = the plotted duty) and Righetti et al.'s region; returns
+    the legend handles of the lines and the region."""
+    import textwrap
+
+    from matplotlib.patches import Rectangle
+
+    for band, lo, hi in hildebrand.bands(tol):
+        sequence, _, couplets = band.partition(" ")
+        key, label = (couplets, f"{SHORT_SEQUENCE[sequence]} {couplets}") if couplets else (band, band)
+        ax.axhspan(lo, hi, color=BAND_COLOURS[key], lw=0, zorder=0)
+        ax.text(xlim[0] + 1, (lo + hi) / 2, label, ha="left", va="center", fontsize=7, color="0.25", zorder=1)
+    ax.axvline(50, color="0.45", ls=":", lw=0.9, zorder=1)
+    ax.text(50.5, 99, "walks →", ha="left", va="top", fontsize=7, color="0.35")
+    ax.text(49.5, 99, "← runs", ha="right", va="top", fontsize=7, color="0.35")
+    s = np.linspace(*xlim, 500)
+    handles = [ax.plot(s, d, color="k", ls=ls, lw=1.3, zorder=2, label=f"support-optimal, {label}")[0]
+               for (label, d), ls in zip(hildebrand.support_optimal(s).items(), ("-", "--", "-."))]
+    source, what = hildebrand.INFANTS[0]
+    handles.append(ax.add_patch(Rectangle((50, 0), 50, 50, fill=False, hatch="///", ec="C0", lw=0, alpha=0.35,
+                                          zorder=1, label=textwrap.fill(f"{source}: {what} (a region, no values)", 50))))
+    ax.set_xlim(*xlim)
+    ax.set_ylim(0, 100)
+    ax.set_yticks(range(0, 101, 25))
+    ax.set_xlabel("hindlimb duty factor [% of the stride]")
+    ax.set_ylabel("diagonality D [% of the stride]")
+    return handles
+
+
+def hildebrand_legend(lax, handles: list) -> None:
+    """The diagram's legend and footnote on the (empty) axes ``lax``: its sources, and that no infant
+    source gives values to plot."""
+    import textwrap
+
+    lax.axis("off")
+    leg = lax.legend(handles=handles, fontsize=7.5, loc="upper left", frameon=False, borderaxespad=0)
+    note = ("Bands: Hildebrand's names (docs/analysis.md). Support-optimal lines: Cartmill, Lemelin & Schmitt "
+            "2002, each where it lies in its own band, at S_hind = S_fore = the plotted duty. Infants: no source "
+            "gives (duty, D) values this project could verify, so none is plotted as a point. "
+            + " ".join(f"{source}: {what}." for source, what in hildebrand.INFANTS[1:]))
+    lax.text(0, 0, textwrap.fill(note, 62), transform=lax.transAxes, ha="left", va="bottom", fontsize=7,
+             color="0.2")
+    lax.add_artist(leg)
+
+
+def duty_range(values) -> tuple[float, float]:
+    """The diagram's x range: 20-100 %, widened to every finite duty in ``values``."""
+    v = [x for x in values if x is not None and np.isfinite(x)]
+    return (min(20.0, 10 * np.floor(min(v, default=20.0) / 10)), 100.0)
+
+
+def fig_hildebrand(groups: dict, path: Path, tol: float, title: str):
+    """Hildebrand's diagram of gait metrics: ``groups`` maps a label to a list of metric dicts
+    (`gait.summarize`'s or `evaluation.measure`'s: ``hind_duty_percent``, ``diagonality_percent``,
+    ``hildebrand``); a group's points share a marker and colour, hollow where the gait is irregular
+    (its D then only the mean lags'). Points without a duty or a D are counted, not drawn."""
+    plt = pyplot()
+    fig, (ax, lax) = plt.subplots(1, 2, figsize=(11, 6), gridspec_kw={"width_ratios": [2.4, 1]})
+    xlim = duty_range([p["hind_duty_percent"] for ps in groups.values() for p in ps])
+    handles = hildebrand_axes(ax, tol, xlim)
+    for k, (label, ps) in enumerate(groups.items()):
+        shown = [p for p in ps if p["hind_duty_percent"] is not None and p["diagonality_percent"] is not None
+                 and np.isfinite(p["hind_duty_percent"]) and np.isfinite(p["diagonality_percent"])]
+        colour, marker = f"C{k + 1}", MARKERS[k % len(MARKERS)]
+        x = np.array([p["hind_duty_percent"] for p in shown])
+        y = np.array([p["diagonality_percent"] for p in shown])
+        regular = np.array([p["hildebrand"] != "irregular" for p in shown], bool)
+        ax.scatter(x[regular], y[regular], s=55, marker=marker, color=colour, ec="k", lw=0.6, zorder=4)
+        ax.scatter(x[~regular], y[~regular], s=55, marker=marker, facecolor="none", ec=colour, lw=1.5, zorder=4)
+        handles.append(ax.scatter([], [], s=55, marker=marker, color=colour, ec="k", lw=0.6,
+                                  label=f"{label} ({len(shown)} of {len(ps)} with a duty and a D)"))
+    handles.append(ax.scatter([], [], s=55, marker="o", facecolor="none", ec="0.3", lw=1.5,
+                              label="hollow: irregular contacts (D of the mean lags)"))
+    hildebrand_legend(lax, handles)
+    ax.set_title(title, fontsize=10)
+    save_figure(fig, path)

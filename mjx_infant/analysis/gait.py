@@ -1,5 +1,5 @@
 """Every gait metric of one rollout at once (`summarize`), composed from `contacts`, `phases`,
-`roll`, `motion` and, given the body, `steps`. Its keys are the metrics' names in
+`hildebrand`, `roll`, `motion` and, given the body, `steps`. Its keys are the metrics' names in
 gait_metrics.json and report.md; docs/analysis.md defines each."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from mjx_infant.analysis import contacts, motion, phases, roll, steps
+from mjx_infant.analysis import contacts, hildebrand, motion, phases, roll, steps
 from mjx_infant.experiment import AnalysisConfig
 
 
@@ -26,7 +26,8 @@ def summarize(traces: Any, cfg: AnalysisConfig = AnalysisConfig(), *, fell: bool
 
     Keys: `contacts.measures`' (window_s, strides, duty_factor, stride_period_s,
     stride_period_cv), `phases.measures`' (phase, phase_coherence, diagonality_percent, gait,
-    diagonal_in_phase), `motion.measures`' (speed_m_per_s), `roll.limit_cycle`'s (section_points,
+    diagonal_in_phase), `hildebrand.measures`' (hildebrand, fore_duty_percent, hind_duty_percent),
+    `motion.measures`' (speed_m_per_s), `roll.limit_cycle`'s (section_points,
     roll_amplitude_rad, roll_return_spread, roll_return_multiplier, limit_cycle) and, with
     ``knees``, `steps.measures`'. ``fell``: the robot fell (then 'no cycle').
     """
@@ -35,12 +36,14 @@ def summarize(traces: Any, cfg: AnalysisConfig = AnalysisConfig(), *, fell: bool
     limbs, limbs_why = contacts.measures(t, c)
     phase, phase_why = phases.measures(t, c, cfg.phase_tol, list(limbs["strides"].values()),
                                        list(limbs["stride_period_cv"].values()))
+    names, names_why = hildebrand.measures(phase["gait"], phase["diagonality_percent"], limbs["duty_factor"],
+                                           phase_why["gait"])
     move, move_why = motion.measures(time, base, cfg.transient)
     cycle, cycle_why = roll.limit_cycle(time, _get(traces, "roll"), _get(traces, "roll_rate"),
                                         _get(traces, "phase_pace"), base, section_phase=cfg.section_phase,
                                         transient=cfg.transient, fell=fell)
-    out = {**limbs, **phase, **move, **cycle}
-    reasons = {**limbs_why, **phase_why, **move_why, **cycle_why}
+    out = {**limbs, **phase, **names, **move, **cycle}
+    reasons = {**limbs_why, **phase_why, **names_why, **move_why, **cycle_why}
     if knees is not None:
         knee, knee_why = steps.measures(knees, {k: _get(traces, k) for k in ("time", "qpos", "tip_contact",
                                                                             "stance", "base")}, cfg.transient)

@@ -11,7 +11,8 @@ For every point of the landscape's sweep (a cell of the phase grid at one progre
   (0.8-1.25 per cycle); tuned gains can make a limb land twice, or at another phase.
 
 Writes landscape.md (per ratio: the primary gaits, the winner and runner-up with the gap in units
-of its standard error, and the whole grid), landscape_scores.json and landscape.png.
+of its standard error, and the whole grid), landscape_scores.json, landscape.png and
+landscape_hildebrand.png (each cell's contacts on Hildebrand's diagram, coloured by its score).
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from mjx_infant import experiment
-from mjx_infant.analysis import evaluation, gait
+from mjx_infant.analysis import evaluation, figures, gait
 from mjx_infant.analysis.evaluation import finite_or_none
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import landscape, simulate
@@ -46,7 +47,9 @@ def contacts(traces: dict, fell: bool, cfg, commanded) -> dict:
     per_cycle = [cfg.cpg.period / v if np.isfinite(v) and v > 0 else math.nan for v in s["stride_period_s"].values()]
     agrees = (not fell and all(np.isfinite(lags)) and all(_circ(m, c) <= a.phase_tol for m, c in zip(lags, commanded))
               and all(PER_CYCLE[0] <= v <= PER_CYCLE[1] for v in per_cycle))
-    return {"gait": "fell" if fell else s["gait"], "diagonality_percent": finite_or_none(s["diagonality_percent"]),
+    return {"gait": "fell" if fell else s["gait"], "hildebrand": "fell" if fell else s["hildebrand"],
+            "hind_duty_percent": finite_or_none(s["hind_duty_percent"]),
+            "diagonality_percent": finite_or_none(s["diagonality_percent"]),
             "lags": [finite_or_none(v) for v in lags], "touchdowns_per_cycle": [finite_or_none(v) for v in per_cycle],
             "duty_factor": [finite_or_none(v) for v in s["duty_factor"].values()], "as_commanded": bool(agrees)}
 
@@ -87,7 +90,7 @@ def _ratio_section(rows: list[dict], ratio: str, grid: int) -> list[str]:
     rs = sorted(rows, key=lambda r: r["score"])
     best, second = rs[0], rs[1] if len(rs) > 1 else None
     lines = [f"### progress:power ratio {ratio[1:]} × calibrated", "",
-             "| pattern | cell | score ± SE | fell | contacts: gait | D [%] | lags RA, LL, RL [cycles] | "
+             "| pattern | cell | score ± SE | fell | contacts: gait (Hildebrand) | D [%] | lags RA, LL, RL [cycles] | "
              "touch-downs / cycle | as commanded | rank |", "|---|---|---:|---:|---|---:|---|---|---|---:|"]
     rank = {r["cell"]: k + 1 for k, r in enumerate(rs)}
     named = sorted((r for r in rows if r["named"]), key=lambda r: list(landscape.GAITS).index(r["named"]))
@@ -97,7 +100,7 @@ def _ratio_section(rows: list[dict], ratio: str, grid: int) -> list[str]:
         lags = ", ".join("–" if v is None else f"{v:.2f}" for v in r["lags"])
         per = ", ".join("–" if v is None else f"{v:.1f}" for v in r["touchdowns_per_cycle"])
         d = "–" if r["diagonality_percent"] is None else f"{r['diagonality_percent']:.0f}"
-        lines.append(f"| {label} | {r['cell']} | {_fmt_score(r)} | {r['fell_rate']:.2f} | {r['gait']} | {d} | {lags} | "
+        lines.append(f"| {label} | {r['cell']} | {_fmt_score(r)} | {r['fell_rate']:.2f} | {r['hildebrand']} | {d} | {lags} | "
                      f"{per} | {'yes' if r['as_commanded'] else 'no'} | {rank[r['cell']]}/{len(rs)} |")
     if second:
         z = (second["score"] - best["score"]) / math.hypot(best["score_se"], second["score_se"])
@@ -153,6 +156,41 @@ def _figure(path: Path, rows: list[dict], ratios: list[str], grid: int) -> None:
     plt.close(fig)
 
 
+def _hildebrand_figure(path: Path, rows: list[dict], ratios: list[str], tol: float) -> None:
+    """Each cell's contacts (its 10 s rollout) on Hildebrand's diagram, a panel per ratio, coloured by
+    the cell's score; crosses where the contacts are irregular, the winner ringed. Cells whose rollout
+    fell, or that have no duty or D, are counted, not drawn."""
+    plt = figures.pyplot()
+    fig, axes = plt.subplots(1, len(ratios) + 1, figsize=(5.4 * len(ratios) + 3.6, 5.6), squeeze=False,
+                             gridspec_kw={"width_ratios": [2.3] * len(ratios) + [1.4]})
+    handles = []
+    for ax, ratio in zip(axes[0], ratios):
+        rs = [r for r in rows if r["ratio"] == ratio]
+        shown = [r for r in rs if r["gait"] != "fell" and r["hind_duty_percent"] is not None
+                 and r["diagonality_percent"] is not None]
+        handles = figures.hildebrand_axes(ax, tol, figures.duty_range([r["hind_duty_percent"] for r in shown]))
+        x, y, u = (np.array([r[k] for r in shown], float) for k in ("hind_duty_percent", "diagonality_percent",
+                                                                      "score"))
+        regular = np.array([r["gait"] != "irregular" for r in shown], bool)
+        norm = dict(cmap="viridis_r", vmin=min(r["score"] for r in rs), vmax=max(r["score"] for r in rs))
+        im = ax.scatter(x[regular], y[regular], c=u[regular], s=50, marker="o", ec="k", lw=0.5, zorder=4, **norm)
+        ax.scatter(x[~regular], y[~regular], c=u[~regular], s=45, marker="X", lw=0.3, ec="k", zorder=4, **norm)
+        best = min(rs, key=lambda r: r["score"])
+        if best in shown:
+            ax.scatter(best["hind_duty_percent"], best["diagonality_percent"], s=220, facecolor="none", ec="red",
+                       lw=1.6, zorder=5)
+        ax.set_title(f"progress:power {ratio[1:]} × calibrated: {len(shown)} of {len(rs)} cells\n"
+                     f"(winner {best['cell']} ringed; its contacts: {best['hildebrand']})", fontsize=9)
+        fig.colorbar(im, ax=ax, shrink=0.85, label="score U (lower is better)")
+    handles += [ax.scatter([], [], s=50, marker="o", color="0.6", ec="k", lw=0.5, label="regular contacts (named)"),
+                ax.scatter([], [], s=45, marker="X", color="0.6", ec="k", lw=0.3, label="irregular contacts"),
+                ax.scatter([], [], s=220, facecolor="none", ec="red", lw=1.6, label="the ratio's best score")]
+    figures.hildebrand_legend(axes[0][-1], handles)
+    fig.suptitle("Phase landscape on Hildebrand's diagram: each cell's re-tuned best, its contacts' hindlimb duty "
+                 "and D (not its commanded pattern)", fontsize=10)
+    figures.save_figure(fig, path)
+
+
 def report(folder: str | Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 10.0) -> Path:
     folder = Path(folder)
     plan = landscape.read_plan(folder)
@@ -180,4 +218,5 @@ def report(folder: str | Path, keys: int = evaluation.SCORE_KEYS, seconds: float
     md.write_text("\n".join(lines))
     (folder / "landscape_scores.json").write_text(json.dumps(rows, indent=2) + "\n")
     _figure(folder / "landscape.png", rows, ratios, plan["grid"])
+    _hildebrand_figure(folder / "landscape_hildebrand.png", rows, ratios, cfg.analysis.phase_tol)
     return md

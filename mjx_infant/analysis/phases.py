@@ -129,10 +129,12 @@ def diagonality(phase) -> float:
 
 
 def diagonal_in_phase(phase, tol: float) -> bool:
-    """The paper's "diagonal sequence" claim (Hildebrand's diagonal couplets, a trot): left arm
-    with right leg and right arm with left leg in phase (``phase[LA, RL]`` and ``phase[RA, LL]``
-    within ``tol`` cycles of 0, circularly), and the arms in anti-phase (``phase[LA, RA]`` within
-    ``tol`` of 0.5). False with NaNs. Not Hildebrand's diagonal-sequence walk."""
+    """The paper's "diagonal sequence" claim: left arm with right leg and right arm with left leg in
+    phase (``phase[LA, RL]`` and ``phase[RA, LL]`` within ``tol`` cycles of 0, circularly), and the
+    arms in anti-phase (``phase[LA, RA]`` within ``tol`` of 0.5). False with NaNs. On a symmetrical
+    gait this is D within ``tol`` of 50: at `summarize`'s ``analysis.phase_tol`` (0.1) the trot
+    alone (D 40-60), at 1/8 the diagonal limbs landing within 1/8 cycle (D 37.5-62.5); either way
+    narrower than Hildebrand's diagonal couplets (D 25-75) and not his diagonal-sequence walks."""
     p = np.asarray(phase, dtype=float)
     return _near(p[LA, RL], 0.0, tol) and _near(p[RA, LL], 0.0, tol) and _near(p[LA, RA], 0.5, tol)
 

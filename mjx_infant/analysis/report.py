@@ -46,17 +46,21 @@ def _finite(x):
     return round(x, 4) if isinstance(x, float) else x
 
 
-# The figures of a report, by file name under the run folder's figures/, with their captions.
+# The figures of a report, by file name under the run folder's figures/, with their captions; each drawn
+# from the run, the body (inf), the re-simulations (sims) and their gait metrics (m) into the path p.
 FIGURES = {
-    "gains_kp.png": ("K_P", lambda run, inf, sims, p: figures.fig_gains(run, "kp", p)),
-    "gains_kd.png": ("K_D", lambda run, inf, sims, p: figures.fig_gains(run, "kd", p)),
-    "phases.png": ("phases", lambda run, inf, sims, p: figures.fig_phases(run, p)),
-    "objective.png": ("objective", lambda run, inf, sims, p: figures.fig_objective(run, p)),
-    "roll_phase_portrait.png": ("roll", lambda run, inf, sims, p: figures.fig_roll(sims, p, run.config.analysis)),
-    "gait_diagram.png": ("gait", lambda run, inf, sims, p: figures.fig_gait_diagram(sims, p, run.config.analysis)),
-    "leg_force.png": ("force", lambda run, inf, sims, p: figures.fig_force(sims, p)),
-    "snapshots_trained.png": ("trained", lambda run, inf, sims, p: figures.fig_strip(inf, sims, p, "best")),
-    "snapshots_untrained.png": ("untrained", lambda run, inf, sims, p: figures.fig_strip(inf, sims, p, "initial")),
+    "gains_kp.png": ("K_P", lambda run, inf, sims, m, p: figures.fig_gains(run, "kp", p)),
+    "gains_kd.png": ("K_D", lambda run, inf, sims, m, p: figures.fig_gains(run, "kd", p)),
+    "phases.png": ("phases", lambda run, inf, sims, m, p: figures.fig_phases(run, p)),
+    "objective.png": ("objective", lambda run, inf, sims, m, p: figures.fig_objective(run, p)),
+    "roll_phase_portrait.png": ("roll", lambda run, inf, sims, m, p: figures.fig_roll(sims, p, run.config.analysis)),
+    "gait_diagram.png": ("gait", lambda run, inf, sims, m, p: figures.fig_gait_diagram(sims, p, run.config.analysis)),
+    "hildebrand.png": ("Hildebrand diagram", lambda run, inf, sims, m, p: figures.fig_hildebrand(
+        {figures.LABEL[w]: [m[w]] for w in ("best", "initial")}, p, run.config.analysis.phase_tol,
+        f"Hildebrand diagram: run {run.path.name}, trained against untrained")),
+    "leg_force.png": ("force", lambda run, inf, sims, m, p: figures.fig_force(sims, p)),
+    "snapshots_trained.png": ("trained", lambda run, inf, sims, m, p: figures.fig_strip(inf, sims, p, "best")),
+    "snapshots_untrained.png": ("untrained", lambda run, inf, sims, m, p: figures.fig_strip(inf, sims, p, "initial")),
 }
 
 
@@ -66,9 +70,9 @@ def analyze(run_dir: str | Path, seconds: float | None = None) -> Path:
     run = load(run_dir)
     run.folder.figures.mkdir(exist_ok=True)
     inf, sims = resimulate(run, seconds=run.config.analysis.seconds if seconds is None else seconds)
-    for name, (_, draw) in FIGURES.items():
-        draw(run, inf, sims, run.folder.figures / name)
     metrics = {name: gait_metrics(terms, traces, inf, run.config) for name, (terms, traces) in sims.items()}
+    for name, (_, draw) in FIGURES.items():
+        draw(run, inf, sims, metrics, run.folder.figures / name)
     run.folder.gait_metrics_file.write_text(json.dumps(metrics, indent=2) + "\n")
     return _report(run, sims, metrics)
 
@@ -164,10 +168,14 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
     lines += _table("Stride period [s]", _per_limb(("stride_period_s",), metrics))
     lines += _table("Stride-period CV", _per_limb(("stride_period_cv",), metrics))
     lines += _table("Touch-down after the left arm's [cycles]", _per_limb(("phase", LIMBS[0]), metrics))
-    lines += _table("Gait", [_scalar("gait", "name (Hildebrand)", metrics), _why("gait", "why irregular", metrics),
+    lines += _table("Gait", [_scalar("gait", "name", metrics),
+                             _scalar("hildebrand", "Hildebrand's full name", metrics),
+                             _why("gait", "why irregular", metrics),
                              _scalar("diagonality_percent", "diagonality D [%]", metrics),
+                             _scalar("hind_duty_percent", "duty factor, legs [%] (the diagram's x)", metrics),
+                             _scalar("fore_duty_percent", "duty factor, arms [%]", metrics),
                              _scalar("diagonal_in_phase", "diagonal pairs in phase, left-right anti-phase "
-                                     "(the paper's 'diagonal sequence')", metrics)])
+                                     "(the paper's 'diagonal sequence', read as the trot)", metrics)])
     lines += _table("Torso roll (Poincaré section once per pacemaker cycle)", [
         _scalar("limit_cycle", "verdict", metrics), _why("limit_cycle", "why no cycle", metrics),
         _scalar("section_points", "section points", metrics),
@@ -190,7 +198,7 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
 
     lines += ["## Training", "", img("gains_kp.png"), "", img("gains_kd.png"), "", img("phases.png"), "",
               img("objective.png"), "", "## Trained against untrained", "", img("roll_phase_portrait.png"), "",
-              img("gait_diagram.png"), "", img("leg_force.png"), "", "Trained:", "", img("snapshots_trained.png"),
+              img("gait_diagram.png"), "", img("hildebrand.png"), "", img("leg_force.png"), "", "Trained:", "", img("snapshots_trained.png"),
               "", "Untrained:", "", img("snapshots_untrained.png"), ""]
     run.folder.report_file.write_text("\n".join(lines))
     return run.folder.report_file

@@ -87,7 +87,8 @@ def contributions(metrics: list[dict], scales: objective.Scales, w: float) -> li
 
 def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", score_rows=()) -> Path:
     """Writes `study.json` (every row, the common scores and the tables), `study.md`,
-    `study_curves.png` and `study_speeds.png` into the sweep folder; returns the markdown's path."""
+    `study_curves.png`, `study_speeds.png` and `study_hildebrand.png` into the sweep folder; returns the
+    markdown's path."""
     folder = SweepFolder(sweep_dir)
     ref_cfg = reference_config(folder, reference)
     pts = points(folder)
@@ -108,6 +109,10 @@ def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", sc
                                "scales": {k: float(v) for k, v in scales._asdict().items()}}, indent=1, default=_json))
     _curve_figure(folder.path / "study_curves.png", curves, [r for r in score_rows if r["which"] == "given"])
     _speed_figure(folder.path / "study_speeds.png", rows, arms)
+    figures.fig_hildebrand({**{arm: [r for r in rows if r["arm"] == arm and r["which"] == "best"] for arm in arms},
+                            **{f"{r['arm']} (given)": [r] for r in rows if r["which"] == "given"}},
+                           folder.path / "study_hildebrand.png", ref_cfg.analysis.phase_tol,
+                           "Hildebrand diagram: each seed's final best, per arm (10 s re-simulation)")
     md = folder.path / "study.md"
     md.write_text(_markdown(table, contrib, final, rows, reference, score_rows, dev))
     return md
@@ -120,7 +125,7 @@ def export(sweep_dir: str | Path, dest: str | Path) -> list[Path]:
     a point's size; the sweep command regenerates them). Returns the files written."""
     folder, dest = SweepFolder(sweep_dir), Path(dest)
     names = ["sweep.yaml", "sweep.json", "summary.csv", "comparison.png", "study.json", "study.md",
-             "study_curves.png", "study_speeds.png"]
+             "study_curves.png", "study_speeds.png", "study_hildebrand.png"]
     out = []
     for name in names:
         if (folder.path / name).is_file():
