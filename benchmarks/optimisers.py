@@ -38,6 +38,7 @@ from mjx_infant.jobs import bench
 from mjx_infant.optim import anneal
 from mjx_infant.optim.development import AnnealConfig, sa_params
 from mjx_infant.optim.modes import MODES
+from mjx_infant.optim.strategy import Step
 
 from _table import Table
 
@@ -105,10 +106,11 @@ def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
 
         def step(state, it):
             keys = jax.random.split(jax.random.fold_in(k_eval, it), P)
-            state, x_new = annealer.ask(state, params, None, it == 1)
+            at = Step(restart=it == 1)
+            state, x_new = annealer.ask(state, params, at)
             if paired:
                 state = annealer.recost(state, cost(state.x, keys), state.best_f)
-            state = annealer.tell(state, x_new, cost(x_new, keys), params, it == 1)
+            state = annealer.tell(state, x_new, cost(x_new, keys), params, at)
             return state, true(annealer.best(state)[0][None])[0]
 
         return jax.lax.scan(step, state, jnp.arange(1, iters + 1))[1]

@@ -123,7 +123,8 @@ def space(cfg: Config) -> Space:
 # The config keys that reach the program only through `DevelopKnobs`, or not at all (`analysis`); a
 # key names itself and everything under it. Configs that agree on every other key
 # (`static_signature`) share one program.
-NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.sweeps", "anneal.t_min",
+NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.final_cooling",
+           "anneal.ess", "anneal.untrained_gains", "anneal.untrained_fall_s", "anneal.sweeps", "anneal.t_min",
            "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_fall_min", "anneal.sigma_max", "anneal.target_accept",
            "anneal.max_fall", "anneal.adapt_rate", "anneal.phase_step", "anneal.twist_step", "anneal.jump",
            "anneal.selection", "anneal.restart_rate", "anneal.initial", "anneal.init_spread", "anneal.random_start",
@@ -135,10 +136,12 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
     x0 = sp.to_unit(sp.load(a.initial)) if a.initial else jnp.full(sp.size, 0.5)
     table = schedule.make(cfg.schedule, sp).table
     return DevelopKnobs(key=jax.random.key(a.seed), sa=development.sa_params(a, sp),
-                        stage_cooling=jnp.float32(a.stage_cooling), sweeps=jnp.int32(a.sweeps),
+                        stage_cooling=jnp.float32(a.stage_cooling), final_cooling=jnp.float32(a.final_cooling),
+                        sweeps=jnp.int32(a.sweeps),
                         w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective), control=controller(cfg),
                         schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
-                        init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)))
+                        init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)),
+                        untrained_gains=jnp.float32(a.untrained_gains), untrained_fall_s=jnp.float32(a.untrained_fall_s))
 
 
 def _start_mask(a: AnnealConfig, sp: Space, source: str = "the config") -> np.ndarray:
@@ -160,7 +163,7 @@ def static_signature(cfg: Config) -> str:
             node = node[part]
         node.pop(last)
     # one start point for every chain is evaluated once: spread or not is a program's structure
-    data["start_spread"] = cfg.anneal.init_spread > 0 or bool(cfg.anneal.random_start)
+    data["start_spread"] = development.spread(cfg.anneal)
     data["schedule_total"] = cfg.schedule.total
     return json.dumps(data, sort_keys=True)
 

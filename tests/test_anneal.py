@@ -7,7 +7,7 @@ import pytest
 
 from mjx_infant.optim.anneal import Annealer, SAParams, SAState, reflect
 from mjx_infant.optim.chains import Chains
-from mjx_infant.optim.strategy import best_index
+from mjx_infant.optim.strategy import Found, Step, best_index
 from mjx_infant.optim.tempering import Tempering
 from mjx_infant.optim.walkers import Walkers
 
@@ -26,7 +26,7 @@ def make_run(annealer, params, cost, iters, mask_fn=None):
     """jit(key, x0 -> final state) of `iters` ask/cost/tell steps under lax.scan."""
     def step(state, _):
         mask = None if mask_fn is None else mask_fn(state.iteration)
-        state, x_new = ask(annealer, state, params, mask)
+        state, x_new = ask(annealer, state, params, Step(mask=mask))
         return tell(annealer, state, x_new, cost(x_new), params), None
 
     @jax.jit
@@ -137,7 +137,7 @@ def test_proposals_in_box_masked_exact_and_symmetric():
     x0 = x0 + jax.random.uniform(jax.random.key(6), x0.shape) * 1e-3 * jnp.array([0, 0, 1, 1])
     state = init(annealer, jax.random.key(7), x0, jnp.zeros(P), params)
     mask = jnp.array([1, 0, 1, 0])
-    state2, prop = jax.jit(annealer.ask)(state, params, mask)
+    state2, prop = jax.jit(annealer.ask)(state, params, Step(mask=mask))
     prop = np.asarray(prop)
     assert prop.min() >= 0.0 and prop.max() <= 1.0
     np.testing.assert_array_equal(prop[:, [1, 3]], np.asarray(x0)[:, [1, 3]])  # frozen: bit-identical
@@ -170,7 +170,7 @@ def _random_tells(annealer, params, n=6, restart_at=-1):
     for k in range(n):
         state, x_new = ask(annealer, state, params)
         f_new = jax.random.normal(jax.random.fold_in(key, k), (annealer.pop_size,))
-        state = tell(annealer, state, x_new, f_new, params, k == restart_at)
+        state = tell(annealer, state, x_new, f_new, params, Step(restart=k == restart_at))
     return state
 
 
@@ -180,9 +180,10 @@ def _restart(annealer, params, f_new, df=None, temperature=None, cool=False):
     state = init(annealer, jax.random.key(3), jnp.full(annealer.num_dims, 0.5), jnp.zeros(P), params)
     if temperature is not None:
         state = state._replace(temperature=jnp.full(P, temperature, jnp.float32))
-    state, x_new = ask(annealer, state, params, None, True)
-    return tell(annealer, state, x_new, jnp.asarray(f_new, jnp.float32), params, True, cool, None, None, None,
-                None if df is None else jnp.asarray(df, jnp.float32))
+    state, x_new = ask(annealer, state, params, Step(restart=True))
+    return tell(annealer, state, x_new, Found(jnp.asarray(f_new, jnp.float32),
+                                              df=None if df is None else jnp.asarray(df, jnp.float32)),
+                params, Step(restart=True, cool=cool))
 
 
 @pytest.mark.parametrize("mode", [Chains, Walkers])
@@ -236,7 +237,7 @@ def test_walkers_resample_by_the_temperature_step():
     state = init(annealer, jax.random.key(3), x0, jnp.asarray(f0, jnp.float32), params, aux0={"source": jnp.arange(P)})
     state, x_new = ask(annealer, state, params)
     never = jnp.full(P, jnp.inf)  # no proposal is accepted: only the resampling moves states
-    out = tell(annealer, state, x_new, never, params, False, True, {"source": jnp.full(P, -1)})
+    out = tell(annealer, state, x_new, Found(never, aux={"source": jnp.full(P, -1)}), params)
     np.testing.assert_allclose(np.asarray(out.temperature), T0 * cooling, rtol=1e-6)
     w = np.exp(-(1.0 / (T0 * cooling) - 1.0 / T0) * (f0 - f0.min()))
     copies = np.bincount(np.asarray(out.aux["source"]), minlength=P)
@@ -245,7 +246,7 @@ def test_walkers_resample_by_the_temperature_step():
     assert (copies == 0).sum() > P // 10  # it does select
     np.testing.assert_array_equal(np.asarray(out.f), f0.astype(np.float32)[np.asarray(out.aux["source"])])
     np.testing.assert_array_equal(np.asarray(out.best_f), f0.astype(np.float32))  # each keeps its own best
-    held = tell(annealer, state, x_new, never, params, False, False, {"source": jnp.full(P, -1)})
+    held = tell(annealer, state, x_new, Found(never, aux={"source": jnp.full(P, -1)}), params, Step(cool=False))
     np.testing.assert_array_equal(np.asarray(held.aux["source"]), np.arange(P))
     np.testing.assert_allclose(np.asarray(held.temperature), T0, rtol=1e-6)
 
@@ -271,10 +272,10 @@ def test_a_stage_temperature_is_set_by_the_landscape_not_the_noise(mode):
 
         def step(state, k):
             restart = state.iteration == 0
-            state, x_new = annealer.ask(state, params, None, restart)
+            state, x_new = annealer.ask(state, params, Step(restart=restart))
             key = jax.random.fold_in(jax.random.key(0), k)
             state = annealer.recost(state, cost(state.x, key), state.best_f)  # common random numbers
-            state = annealer.tell(state, x_new, cost(x_new, key), params, restart)
+            state = annealer.tell(state, x_new, cost(x_new, key), params, Step(restart=restart))
             return state, state.temperature[0]
 
         @jax.jit
@@ -313,7 +314,7 @@ def test_circular_coordinates_wrap_and_gait_moves_shift_half_a_cycle():
     _, back = ask(annealer, state._replace(x=y), p)
     np.testing.assert_allclose(np.asarray(back), np.broadcast_to(x0, (P, 3)), atol=1e-6)  # its own inverse
     # a move whose coordinates the mask freezes is not made
-    _, y = ask(annealer, state, p, jnp.array([1, 0, 1]))
+    _, y = ask(annealer, state, p, Step(mask=jnp.array([1, 0, 1])))
     np.testing.assert_array_equal(np.asarray(y[:, 1]), np.float32(0.02))
     assert np.mean(np.abs(np.asarray(y[:, 0]) - 0.48) < 1e-6) == 0.0
     # about `jump` of the proposals jump
@@ -334,8 +335,8 @@ def test_step_size_shrinks_while_steps_from_standing_points_fall():
     better = jnp.zeros(P)  # every proposal is accepted
 
     def sigma(valid, standing):
-        out = tell(annealer, state, x_new, better, params, False, False, None, jnp.asarray(valid),
-                   jnp.asarray(standing))
+        out = tell(annealer, state, x_new, Found(better, valid=jnp.asarray(valid), standing=jnp.asarray(standing)),
+                   params, Step(cool=False))
         return float(out.sigma[0])
 
     six_fell = np.arange(P) >= 4
@@ -361,7 +362,8 @@ def test_falls_take_the_step_below_sigma_min_and_acceptance_lifts_it_back_gradua
 
     def step(state, cost, valid):
         state, x_new = ask(annealer, state, params)
-        return tell(annealer, state, x_new, jnp.full(P, cost), params, False, False, None, jnp.asarray(valid), standing)
+        return tell(annealer, state, x_new, Found(jnp.full(P, cost), valid=jnp.asarray(valid), standing=standing), params,
+                    Step(cool=False))
 
     s = state
     for _ in range(3):  # every step falls: 0.01 e^{-5/3} = 0.0019, then the floor 0.001
@@ -400,8 +402,9 @@ def test_walkers_descend_a_sphere_faster_than_independent_chains():
             params = params_for(annealer, **base)
 
             def step(state, _):
-                state, x = annealer.ask(state, params, None, state.iteration == 0)
-                return annealer.tell(state, x, cost(x), params, state.iteration == 0), None
+                at = Step(restart=state.iteration == 0)
+                state, x = annealer.ask(state, params, at)
+                return annealer.tell(state, x, cost(x), params, at), None
 
             @jax.jit
             def run(key):
@@ -595,7 +598,7 @@ def test_tempering_ladder_is_bounded_at_any_population():
     np.testing.assert_allclose(T, ratio ** -(np.arange(P) % rungs), rtol=1e-6)  # replicas of one ladder
     for k in range(3):  # restarted at every tell: still finite, still the same ladder
         state, x_new = ask(annealer, state, params)
-        state = tell(annealer, state, x_new, jax.random.normal(jax.random.key(k), (P,)), params, True)
+        state = tell(annealer, state, x_new, jax.random.normal(jax.random.key(k), (P,)), params, Step(restart=True))
     T = np.asarray(state.temperature)
     assert np.all(np.isfinite(T))
     np.testing.assert_allclose(T / T[0], ratio ** -(np.arange(P) % rungs), rtol=1e-5)
@@ -648,7 +651,7 @@ def test_selection_resamples_by_boltzmann_weight():
     state = init(annealer, jax.random.key(3), x0, f0, params, aux0={"source": jnp.arange(P)})
     state = state._replace(sigma=0.01 + 0.1 * x0[:, 0])
     s1, x_new = ask(annealer, state, params)
-    out = tell(annealer, s1, x_new, jnp.full(P, jnp.inf), params, aux_new={"source": jnp.full(P, -1)})
+    out = tell(annealer, s1, x_new, Found(jnp.full(P, jnp.inf), aux={"source": jnp.full(P, -1)}), params)
     source = np.asarray(out.aux["source"])
     w = np.exp(-s * (np.asarray(f0, np.float64) - float(np.min(f0))) / T)
     expected = P * w / w.sum()
@@ -873,8 +876,8 @@ def test_a_fallen_chain_restarts_from_a_standing_chain():
     standing[[3, 7]] = True  # two donors
     f_new = np.full(P, 1e6, np.float32)  # every proposal rejected ...
     f_new[5] = -1.0  # ... but member 5's, which fell: accepted at any T
-    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params, aux_new={"source": jnp.full(P, -1)},
-               valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    out = tell(annealer, s1, x_new, Found(jnp.asarray(f_new), aux={"source": jnp.full(P, -1)},
+                                          valid=jnp.zeros(P, bool), standing=jnp.asarray(standing)), params)
     assert bool(out.accepted[5]) and int(np.sum(np.asarray(out.accepted))) == 1
     source = np.asarray(out.aux["source"])
     assert source[3] == 3 and source[7] == 7
@@ -887,8 +890,9 @@ def test_a_fallen_chain_restarts_from_a_standing_chain():
     best[5] = -1.0
     np.testing.assert_array_equal(np.asarray(out.best_f), best)  # each chain's best stays its own
     # at restart_rate 0.25 about a quarter of the 398 fallen chains restart (binomial: SD 8.6), the rest stay
-    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params._replace(restart_rate=jnp.asarray(0.25)),
-               aux_new={"source": jnp.full(P, -1)}, valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    out = tell(annealer, s1, x_new, Found(jnp.asarray(f_new), aux={"source": jnp.full(P, -1)},
+                                          valid=jnp.zeros(P, bool), standing=jnp.asarray(standing)),
+               params._replace(restart_rate=jnp.asarray(0.25)))
     source = np.asarray(out.aux["source"])
     fallen = np.setdiff1d(np.arange(P), [3, 7])
     restarted = np.isin(source[fallen], [3, 7])
@@ -896,8 +900,8 @@ def test_a_fallen_chain_restarts_from_a_standing_chain():
     stayed = fallen[~restarted]
     np.testing.assert_array_equal(source[stayed], np.where(stayed == 5, -1, stayed))
     # none standing: the state is the Metropolis step's alone
-    out = tell(annealer, s1, x_new, jnp.asarray(f_new), params, aux_new={"source": jnp.full(P, -1)},
-               valid=jnp.zeros(P, bool), standing=jnp.zeros(P, bool))
+    out = tell(annealer, s1, x_new, Found(jnp.asarray(f_new), aux={"source": jnp.full(P, -1)},
+                                          valid=jnp.zeros(P, bool), standing=jnp.zeros(P, bool)), params)
     expected = np.arange(P)
     expected[5] = -1
     np.testing.assert_array_equal(np.asarray(out.aux["source"]), expected)
@@ -905,6 +909,6 @@ def test_a_fallen_chain_restarts_from_a_standing_chain():
     walkers = Walkers(pop_size=P, num_dims=1)
     s = init(walkers, jax.random.key(1), x0, f0, params, aux0={"source": jnp.arange(P)})
     s, x_new = ask(walkers, s, params)
-    out = tell(walkers, s, x_new, jnp.full(P, 1e6), params, aux_new={"source": jnp.full(P, -1)},
-               valid=jnp.zeros(P, bool), standing=jnp.asarray(standing))
+    out = tell(walkers, s, x_new, Found(jnp.full(P, 1e6), aux={"source": jnp.full(P, -1)},
+                                        valid=jnp.zeros(P, bool), standing=jnp.asarray(standing)), params)
     np.testing.assert_array_equal(np.asarray(out.aux["source"]), np.arange(P))

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from mjx_infant import ConfigError, UsageError, cli, experiment
+from mjx_infant.optim.strategy import Step
 from mjx_infant.control.rollout import Terms
 from mjx_infant.jobs.runfolder import RunFolder
 from mjx_infant.optim import anneal, es, objective, schedule, shard
@@ -39,7 +40,7 @@ def _run(strategy, generations, mask):
     x0 = jnp.full(N, 0.5)
 
     def step(state, _):
-        state, x = strategy.ask(state, PARAMS, mask)
+        state, x = strategy.ask(state, PARAMS, Step(mask=mask))
         return strategy.tell(state, x, _sphere(x), PARAMS), x
 
     state = strategy.init(jax.random.key(0), x0, _sphere(x0), PARAMS)
@@ -75,7 +76,7 @@ def test_cma_es_keeps_its_step_size_while_most_coordinates_wait():
         state = strategy.init(key, jnp.full(N, 0.5), _sphere(jnp.full(N, 0.5)), PARAMS)
 
         def step(state, _):
-            state, x = strategy.ask(state, PARAMS, mask)
+            state, x = strategy.ask(state, PARAMS, Step(mask=mask))
             return strategy.tell(state, x, _sphere(x), PARAMS), None
 
         return es.EvolutionStrategy.step_size(jax.lax.scan(step, state, None, length=60)[0])
@@ -90,7 +91,7 @@ def test_a_generation_keeps_the_state_types(mode):
     strategy = es.EvolutionStrategy(mode, P, N)
 
     def generation(state):
-        state, x = strategy.ask(state, PARAMS, None)
+        state, x = strategy.ask(state, PARAMS)
         return strategy.tell(state, x, _sphere(x), PARAMS)
 
     start = jax.eval_shape(lambda: strategy.init(jax.random.key(0), jnp.full(N, 0.5), jnp.float32(1.0), PARAMS))

@@ -13,7 +13,7 @@ from mjx_infant.errors import ConfigError
 from mjx_infant.optim import development
 from mjx_infant.optim.development import AnnealConfig
 from mjx_infant.optim.modes import MODES
-from mjx_infant.optim.strategy import State, Strategy
+from mjx_infant.optim.strategy import Found, State, Step, Strategy
 
 P = 8
 
@@ -37,9 +37,10 @@ def test_every_mode_implements_the_strategy(mode):
     def iteration(key):
         state = strategy.init(key, x0, 1.0, params, aux0={"t": jnp.zeros(P)})
         state = strategy.recost(state, state.f, state.best_f, restart=True)
-        state, x = strategy.ask(state, params, mask, restart=True)
+        at = Step(mask=mask, restart=True)
+        state, x = strategy.ask(state, params, at)
         f = jnp.sum((x - 0.3) ** 2, -1)
-        state = strategy.tell(state, x, f, params, restart=True, aux_new={"t": f})
+        state = strategy.tell(state, x, Found(f, aux={"t": f}), params, at)
         return state, x, strategy.best(state), strategy.metrics(state, params, {"odd": np.asarray(mask) > 0})
 
     state, x, (best_x, best_f), metrics = iteration(jax.random.key(0))

@@ -3,13 +3,17 @@
 
     state = annealer.init(key, x0, f0, params)            # f0 = cost(x0), from the caller
     for it in range(iterations):
-        state, x_new = annealer.ask(state, params, mask)  # (P, n) proposals in [0, 1]^n
-        state = annealer.tell(state, x_new, cost(x_new), params, restart=it == 0)
+        step = Step(mask=mask, restart=it == 0)
+        state, x_new = annealer.ask(state, params, step)  # (P, n) proposals in [0, 1]^n
+        state = annealer.tell(state, x_new, cost(x_new), params, step)
 
 A mode says how the members share their step-size signal, which temperature each runs at, and
 how states move between members after the Metropolis test (resampling, replica exchange).
-docs/annealing.md derives the proposals, the acceptance, the stage temperature, the step-size
-control and the noise protocol.
+`islands` splits the members into that many equal islands, which share nothing but the stage's
+start temperature: each resamples, restarts and cools within itself, so an island seeded on
+another phase pattern tunes its own gains there instead of being resampled away while it is
+still worse (`optim/islands.py`). docs/annealing.md derives the proposals, the acceptance, the
+stage temperature, the cooling, the step-size control and the noise protocol.
 """
 from __future__ import annotations
 
@@ -25,7 +29,7 @@ from jax.typing import ArrayLike
 
 from mjx_infant.control.params import Space
 from mjx_infant.errors import ConfigError
-from mjx_infant.optim.strategy import Strategy, select
+from mjx_infant.optim.strategy import Found, Step, Strategy, found, select
 
 
 class SAParams(NamedTuple):
@@ -46,6 +50,8 @@ class SAParams(NamedTuple):
     restart_rate: jax.Array = 0.2  # "chains": probability per iteration that a chain whose point fell restarts
     step_scale: jax.Array = 1.0  # () or (n,): each coordinate's step, relative to sigma
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
+    ess: jax.Array = 0.0  # a temperature step may cool faster than `cooling`, as far as keeps this share of
+    # the resampling weights' effective sample size (`ess_cooling`); 0: geometric only
 
 
 class SAState(NamedTuple):
@@ -54,6 +60,7 @@ class SAState(NamedTuple):
     best_x: jax.Array  # (P, n) best point each member has held
     best_f: jax.Array  # (P,) its cost
     temperature: jax.Array  # (P,) temperature of each member
+    t_start: jax.Array  # (P,) its temperature at the stage's start (the stage's floor is a share of it)
     sigma: jax.Array  # (P,) proposal std of each member
     accepted: jax.Array  # (P,) bool, whether the last Metropolis step accepted
     accept_rate: jax.Array  # (P,) exponential moving average of `accepted`
@@ -109,6 +116,34 @@ def stage_temperature(df: ArrayLike, accept: ArrayLike) -> jax.Array:
     return jnp.where(jnp.any(up), typical / -jnp.log(accept), jnp.nan)
 
 
+def ess_cooling(f: jax.Array, ess: ArrayLike, iters: int = 40) -> jax.Array:
+    """The rise of 1/T at which the Boltzmann resampling weights exp(-d (f_i - min f)) of the
+    finite entries of `f` keep an effective sample size (sum w)^2 / sum w^2 of `ess` times their
+    count (adaptive population annealing; Hukushima & Iba 2003, Machta 2010): bisection on log d.
+    0 where fewer than two entries are finite or all are equal; where ties at the minimum alone
+    hold that share, the largest rise tried (1e6 over the largest gap: the floor then decides)."""
+    finite, gap = _gap(f)
+    top = jnp.max(gap)
+    count = jnp.sum(finite)
+    target = jnp.asarray(ess, f.dtype) * count
+
+    def kept(log_d):
+        w = jnp.where(finite, jnp.exp(-jnp.exp(log_d) * gap), 0.0)
+        return jnp.sum(w) ** 2 / jnp.maximum(jnp.sum(w * w), jnp.finfo(f.dtype).tiny) >= target
+
+    scale = jnp.log(jnp.maximum(top, jnp.finfo(f.dtype).tiny))
+    lo, hi = jnp.log(1e-6) - scale, jnp.log(1e6) - scale
+
+    def halve(_, b):
+        lo, hi = b
+        mid = 0.5 * (lo + hi)
+        ok = kept(mid)
+        return jnp.where(ok, mid, lo), jnp.where(ok, hi, mid)
+
+    lo, _ = jax.lax.fori_loop(0, iters, halve, (lo, hi))
+    return jnp.where((count > 1) & (top > 0), jnp.exp(lo), 0.0)
+
+
 def circle(sp: Space) -> tuple[tuple[int, ...], tuple[tuple[int, ...], ...]]:
     """(the phases' coordinates, the gait-transition moves) of a parameter space. The phases are
     angles when their bounds span one whole cycle (the default), and wrap; otherwise they are an
@@ -135,13 +170,15 @@ class Annealer(Strategy):
     """Simulated annealing of `pop_size` members in [0, 1]^`num_dims`; static, hashable.
 
     `circular`: the coordinates that are angles (wrapped, one cycle per unit). `jumps`: sets of
-    circular coordinates that a gait-transition move shifts together by half a cycle."""
+    circular coordinates that a gait-transition move shifts together by half a cycle. `islands`:
+    how many equal islands the members form (consecutive members; 1: one population)."""
 
     pop_size: int
     num_dims: int
     accept_decay: float = 0.95  # EMA factor of `accept_rate` (a window of about 20 iterations)
     circular: tuple[int, ...] = ()
     jumps: tuple[tuple[int, ...], ...] = ()
+    islands: int = 1
 
     per_member: ClassVar = tuple(f for f in SAState._fields if f not in ("iteration", "key"))
     has_current: ClassVar = True
@@ -155,6 +192,8 @@ class Annealer(Strategy):
             raise ValueError(f"circular coordinates {self.circular} must lie in [0, {self.num_dims})")
         if any(not move or not set(move) <= set(self.circular) for move in self.jumps):
             raise ValueError(f"every jump {self.jumps} must be a non-empty set of circular coordinates {self.circular}")
+        if self.islands < 1 or self.pop_size % self.islands:
+            raise ValueError(f"islands {self.islands} must divide pop_size {self.pop_size}")
 
     @classmethod
     def check(cls, cfg) -> None:
@@ -164,11 +203,16 @@ class Annealer(Strategy):
         if not cfg.sigma_min <= cfg.sigma0 <= cfg.sigma_max:
             raise ConfigError(f"anneal.sigma0 {cfg.sigma0} must lie in [anneal.sigma_min {cfg.sigma_min}, "
                               f"anneal.sigma_max {cfg.sigma_max}]")
+        islands = max(len(cfg.islands), 1)
+        if cfg.population % islands or cfg.population // islands < 2:
+            raise ConfigError(f"anneal.population {cfg.population} must be a multiple of the {islands} anneal.islands "
+                              f"{list(cfg.islands)}, with at least 2 members on each")
 
     @classmethod
     def build(cls, cfg, space: Space) -> Annealer:
         circular, jumps = circle(space)
-        return cls(pop_size=cfg.population, num_dims=space.size, circular=circular, jumps=jumps)
+        return cls(pop_size=cfg.population, num_dims=space.size, circular=circular, jumps=jumps,
+                   islands=max(len(cfg.islands), 1))
 
     @staticmethod
     def default_params() -> SAParams:
@@ -177,7 +221,39 @@ class Annealer(Strategy):
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
                         stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0),
                         sigma_fall_min=jnp.asarray(1e-5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
-                        jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2))
+                        jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2), ess=jnp.asarray(0.0))
+
+    # --- islands ------------------------------------------------------------------------------
+
+    def grouped(self, a):
+        """(P, ...) -> (islands, P / islands, ...)."""
+        return jnp.reshape(a, (self.islands, self.pop_size // self.islands) + jnp.shape(a)[1:])
+
+    def ungrouped(self, a):
+        """(islands, P / islands, ...) -> (P, ...)."""
+        return jnp.reshape(a, (self.pop_size,) + jnp.shape(a)[2:])
+
+    def _per_island(self, pick_fn, key, *arrays) -> jax.Array:
+        """(P,) member indices from `pick_fn(key, *island_arrays) -> (m,)` indices within each island."""
+        m = self.pop_size // self.islands
+        keys = jax.random.split(key, self.islands) if self.islands > 1 else key[None]
+        local = jax.vmap(pick_fn)(keys, *(self.grouped(a) for a in arrays))
+        return self.ungrouped(local + (jnp.arange(self.islands) * m)[:, None])
+
+    def _island_mean(self, a: jax.Array) -> jax.Array:
+        """(P,) each member's island's mean of `a`."""
+        return self.ungrouped(jnp.broadcast_to(jnp.mean(self.grouped(a), axis=1, keepdims=True), self.grouped(a).shape))
+
+    def _migrate(self, down: jax.Array, f: jax.Array) -> jax.Array:
+        """(P,) the member whose state each member takes at a stage's start: an island whose every
+        current point fell takes, member for member, the states of the island whose best current
+        point is lowest among those with one standing (none moves where every island fell)."""
+        m = self.pop_size // self.islands
+        dead = jnp.all(self.grouped(down), axis=1)  # (I,)
+        score = jnp.min(jnp.where(self.grouped(down) | ~jnp.isfinite(self.grouped(f)), jnp.inf, self.grouped(f)), axis=1)
+        donor = jnp.argmin(score)
+        source = jnp.where(dead & ~jnp.all(dead), donor, jnp.arange(self.islands))
+        return self.ungrouped(source[:, None] * m + jnp.arange(m)[None, :])
 
     # --- what a mode decides ------------------------------------------------------------------
 
@@ -212,7 +288,8 @@ class Annealer(Strategy):
         top = jnp.where(jnp.isnan(t), state.temperature[0] / self._ladder(dtype)[0], t)
         temperature = jnp.maximum(top * self._ladder(dtype), params.t_min).astype(dtype)
         restart = jnp.asarray(restart, bool)
-        return state._replace(temperature=jnp.where(restart, temperature, state.temperature),
+        temperature = jnp.where(restart, temperature, state.temperature)
+        return state._replace(temperature=temperature, t_start=jnp.where(restart, temperature, state.t_start),
                               sigma=jnp.where(restart, jnp.full_like(state.sigma, params.sigma0), state.sigma))
 
     def init(self, key: jax.Array, x0: ArrayLike, f0: ArrayLike, params: SAParams, aux0: Any = None) -> SAState:
@@ -223,9 +300,9 @@ class Annealer(Strategy):
         x0 = jnp.broadcast_to(x0.astype(jnp.result_type(x0, float)), (P, n))
         f0 = jnp.broadcast_to(jnp.asarray(f0, x0.dtype), (P,))
         t0 = jnp.asarray(params.t0, x0.dtype)
+        temperature = jnp.maximum(t0 * self._ladder(x0.dtype), jnp.asarray(params.t_min, x0.dtype))
         return SAState(
-            x=x0, f=f0, best_x=x0, best_f=f0,
-            temperature=jnp.maximum(t0 * self._ladder(x0.dtype), jnp.asarray(params.t_min, x0.dtype)),
+            x=x0, f=f0, best_x=x0, best_f=f0, temperature=temperature, t_start=temperature,
             sigma=jnp.full((P,), params.sigma0, x0.dtype),
             accepted=jnp.zeros((P,), bool),
             accept_rate=jnp.full((P,), params.target_accept, x0.dtype),
@@ -234,15 +311,15 @@ class Annealer(Strategy):
             aux=aux0, best_aux=aux0,
         )
 
-    def ask(self, state: SAState, params: SAParams, mask: ArrayLike | None = None,
-            restart: ArrayLike = False) -> tuple[SAState, jax.Array]:
+    def ask(self, state: SAState, params: SAParams, step: Step = Step()) -> tuple[SAState, jax.Array]:
         """(state with a fresh key, proposals (P, n)): Gaussian steps on the masked entries
         (wrapped on the circular ones, reflected on the others), or gait-transition moves.
 
-        `mask` is (n,) (or (P, n)) of 0/1 or bool; entries where it is 0 are copied exactly.
-        `restart`: this iteration starts a stage, so its steps are drawn at sigma0 (the step
+        `step.mask` is (n,) (or (P, n)) of 0/1 or bool; entries where it is 0 are copied exactly.
+        `step.restart`: this iteration starts a stage, so its steps are drawn at sigma0 (the step
         size `tell` restarts with).
         """
+        mask, restart = step.mask, step.restart
         P, n = state.x.shape
         key, sub, k_jump, k_which = jax.random.split(state.key, 4)
         sigma = jnp.where(jnp.asarray(restart, bool), jnp.full_like(state.sigma, params.sigma0), state.sigma)
@@ -263,22 +340,27 @@ class Annealer(Strategy):
             proposals = jnp.where(jumped[:, None], shifted, proposals)
         return state._replace(key=key), proposals
 
-    def tell(self, state: SAState, proposals: ArrayLike, f_new: ArrayLike, params: SAParams,
-             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
-             df: ArrayLike | None = None) -> SAState:
+    def tell(self, state: SAState, proposals: ArrayLike, result: Found | ArrayLike, params: SAParams,
+             step: Step = Step()) -> SAState:
         """Restart (a stage's start temperature and step size), Metropolis step, the mode's
-        exchange, best update, step-size adaptation, cooling and the mode's resampling.
+        exchange, best update, step-size adaptation, cooling, the islands' migration and the
+        mode's resampling.
 
-        `restart`: set T from this iteration's uphill moves `df` ((P,); None: f_new - f) before
-        the Metropolis test. `cool`: lower T by `params.cooling` after it. `valid` ((P,) bool;
-        None: all): the proposals that did not fall; `standing` ((P,) bool; None: all): the
-        current points that did not fall, so that a proposal that is not `valid` from a
-        standing point counts as a step that fell.
+        `step.restart`: set T from this iteration's uphill moves `result.df` ((P,); None: f - the
+        current f) before the Metropolis test, and let every island whose current points all fell
+        take the best island's states after it (after the run's first iteration). `step.cool`: a
+        temperature step after it, by `params.cooling` or, with `params.ess`, as far as
+        `ess_cooling` allows, down to `step.floor` of the stage's start temperature.
+        `result.valid` ((P,) bool; None: all): the proposals that did not fall;
+        `result.standing` ((P,) bool; None: all): the current points that did not fall, so that a
+        proposal that is not valid from a standing point counts as a step that fell.
         """
+        result = found(result)
+        restart, cool, aux_new = step.restart, step.cool, result.aux
+        valid, standing, df = result.valid, result.standing, result.df
         dtype = state.x.dtype
         proposals = jnp.asarray(proposals, dtype)
-        f_new = jnp.asarray(f_new, dtype)
+        f_new = jnp.asarray(result.f, dtype)
         state = self._restart(state, f_new - state.f if df is None else jnp.asarray(df, dtype), params, restart)
         key, k_accept, k_swap = jax.random.split(state.key, 3)
 
@@ -310,8 +392,13 @@ class Annealer(Strategy):
         floor = jnp.where(falling, params.sigma_fall_min, jnp.minimum(params.sigma_min, state.sigma))
         sigma = jnp.clip(sigma, floor, params.sigma_max).astype(dtype)
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
-        temperature = jnp.where(jnp.asarray(cool, bool), jnp.maximum(state.temperature * params.cooling,
-                                                                     params.t_min), state.temperature).astype(dtype)
+        temperature = jnp.where(jnp.asarray(cool, bool), self._cooled(state, f, params, step.floor),
+                                state.temperature).astype(dtype)
+        if self.islands > 1:
+            moved = self._migrate(down, f)
+            moved = jnp.where(jnp.asarray(restart, bool) & (state.iteration > 0), moved, jnp.arange(self.pop_size))
+            x, f, sigma, aux = _take(moved, x, f, sigma, aux)
+            down = down[moved]
         rescue = self._rescue(jax.random.fold_in(k_swap, 1), down, params)
         if rescue is not None:
             x, f, sigma, aux = _take(rescue, x, f, sigma, aux)
@@ -319,21 +406,38 @@ class Annealer(Strategy):
         if scale is not None:
             x, f, sigma, aux = _take(self._resample(k_swap, f, scale), x, f, sigma, aux)
 
-        return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, sigma=sigma,
-                       accepted=accepted, accept_rate=accept_rate.astype(dtype),
+        return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, t_start=state.t_start,
+                       sigma=sigma, accepted=accepted, accept_rate=accept_rate.astype(dtype),
                        iteration=state.iteration + 1, key=key, aux=aux, best_aux=best_aux)
 
+    def _cooled(self, state: SAState, f: jax.Array, params: SAParams, floor) -> jax.Array:
+        """(P,) the temperatures after a temperature step: each island's lower by `params.cooling`,
+        or further, to where its resampling weights keep `params.ess` of their effective sample
+        size (its hottest member sets the rise of 1/T, so a ladder keeps its ratios), but never
+        below `floor` times the stage's start temperature nor below t_min."""
+        shape = self.grouped(f).shape
+        t_top = self.ungrouped(jnp.broadcast_to(jnp.max(self.grouped(state.temperature), axis=1, keepdims=True), shape))
+        rise = self.ungrouped(jnp.broadcast_to(jax.vmap(lambda fi: ess_cooling(fi, params.ess))(self.grouped(f))[:, None],
+                                               shape))
+        ess = 1.0 / (1.0 + rise * t_top)  # T_top / (1 / (1 / T_top + rise))
+        factor = jnp.where(params.ess > 0, jnp.minimum(params.cooling, ess), params.cooling)
+        t = state.temperature * factor
+        return jnp.maximum(jnp.maximum(t, state.t_start * jnp.asarray(floor, f.dtype)), params.t_min)
+
     def _resample(self, key, f, scale):
-        """(P,) source member of each member's state after selection (systematic resampling of
-        the weights exp(-scale (f - min f)), `scale` () or (P,)); the identity where every scale is
-        0 or no cost is finite."""
-        P = self.pop_size
-        finite, gap = _gap(f)
-        logw = jnp.where(finite, -scale * gap, -jnp.inf)
-        cum = jnp.cumsum(jax.nn.softmax(logw))
-        u = (jnp.arange(P, dtype=f.dtype) + jax.random.uniform(key, (), f.dtype)) / P
-        pick = jnp.minimum(jnp.searchsorted(cum, u * cum[-1]), P - 1)
-        return jnp.where(jnp.any(scale > 0) & jnp.any(finite), pick, jnp.arange(P))
+        """(P,) source member of each member's state after selection within its island
+        (systematic resampling of the weights exp(-scale (f - min f)), `scale` () or (P,)); the
+        identity in an island where every scale is 0 or no cost is finite."""
+        def island(k, fi, si):
+            m = fi.shape[0]
+            finite, gap = _gap(fi)
+            logw = jnp.where(finite, -si * gap, -jnp.inf)
+            cum = jnp.cumsum(jax.nn.softmax(logw))
+            u = (jnp.arange(m, dtype=fi.dtype) + jax.random.uniform(k, (), fi.dtype)) / m
+            pick = jnp.minimum(jnp.searchsorted(cum, u * cum[-1]), m - 1)
+            return jnp.where(jnp.any(si > 0) & jnp.any(finite), pick, jnp.arange(m))
+
+        return self._per_island(island, key, f, jnp.broadcast_to(scale, f.shape))
 
     def recost(self, state: SAState, f: ArrayLike, best_f: ArrayLike, restart: ArrayLike = False) -> SAState:
         """Replace the current and best costs after the objective's weights changed: `f` is the cost

@@ -23,9 +23,9 @@ from mjx_infant.control.knobs import ControlKnobs
 from mjx_infant.control.params import DEV_GROUPS, Space
 from mjx_infant.control.rollout import EpisodeConfig, Terms
 from mjx_infant.model.infant import Infant
-from mjx_infant.optim import anneal, objective, racing, schedule
+from mjx_infant.optim import anneal, islands, objective, racing, schedule
 from mjx_infant.optim.modes import MODES
-from mjx_infant.optim.strategy import State, Strategy, best_index
+from mjx_infant.optim.strategy import Found, State, Step, Strategy, best_index
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,15 @@ class AnnealConfig:
                                 doc="a stage starts at the T that accepts its median uphill move with this "
                                     "probability (moves that fall left out)")
     stage_cooling: float = param(0.1, lo=0.0, lo_open=True, hi=1.0,
-                                 doc="T at a stage's end over T at its start (geometric within the stage)")
+                                 doc="the floor of T in every stage but the last, over T at the stage's start "
+                                     "(a developmental stage ends there, so that it hands the next stage a "
+                                     "population still spread over its basin)")
+    final_cooling: float = param(1e-4, lo=0.0, lo_open=True, hi=1.0,
+                                 doc="the floor of T in the last stage, over T at its start (it converges)")
+    ess: float = param(0.5, lo=0.0, hi=0.99,
+                       doc="a temperature step cools as far as keeps this share of the resampling weights' "
+                           "effective sample size (adaptive annealing), and at least geometrically to the "
+                           "stage's floor by its end; 0: geometric only")
     sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
     t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
     sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
@@ -75,9 +83,21 @@ class AnnealConfig:
                                                         "the annealer's modes only)")
     random_start: tuple[str, ...] = param((), doc="parameter groups (as in schedule.stages.*.groups) whose start "
                                           "each chain draws uniformly over their bounds (the annealer's modes only)")
+    islands: tuple[str, ...] = param((), doc="phase patterns the members are split over, one island each (start, "
+                                     "pronk, bound, pace, trot, ls_walk, ds_walk; optim/islands.py); (): one "
+                                     "population (the annealer's walkers and chains)")
+    untrained: str = param("given", choices=("given", "random"),
+                           doc="given: start from anneal.initial; random: each seed draws its own untrained start "
+                               "(phases uniform, gains in the top untrained_gains of their bounds), redrawn "
+                               "until it falls within untrained_fall_s")
+    untrained_gains: float = param(0.5, lo=0.0, lo_open=True, hi=1.0,
+                                   doc="random untrained start: the gains' share of their (log) bounds, from the top")
+    untrained_fall_s: float = param(2.0, lo=0.0, lo_open=True,
+                                    doc="random untrained start: it must fall within this many seconds")
 
     def check(self):
         MODES[self.mode].check(self)
+        islands.check(self.islands)
 
 
 class DevelopKnobs(NamedTuple):
@@ -86,6 +106,7 @@ class DevelopKnobs(NamedTuple):
     key: jax.Array  # from anneal.seed
     sa: anneal.SAParams
     stage_cooling: jax.Array
+    final_cooling: jax.Array
     sweeps: jax.Array
     w: jax.Array  # eq. 20's alpha + beta = w
     scales: objective.Scales
@@ -94,13 +115,16 @@ class DevelopKnobs(NamedTuple):
     x0: jax.Array  # (n,) unit-space start point
     init_spread: jax.Array
     random_start: jax.Array  # (n,) 1 where each chain's start is uniform over the box (anneal.random_start)
+    untrained_gains: jax.Array
+    untrained_fall_s: jax.Array
 
 
 class RunState(NamedTuple):
-    """The develop program's state: the optimiser's, and the race for the run's best."""
+    """The develop program's state: the optimiser's, the race for the run's best, and the start."""
 
     search: State
     race: racing.Race
+    start: jax.Array  # (n,) the untrained start (anneal.initial, or the seed's own draw)
 
     @property
     def iteration(self) -> jax.Array:
@@ -133,7 +157,15 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
                            target_accept=f(cfg.target_accept), adapt_rate=f(cfg.adapt_rate),
                            stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
                            sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
-                           restart_rate=f(cfg.restart_rate), step_scale=jnp.asarray(scale), jump=f(cfg.jump))
+                           restart_rate=f(cfg.restart_rate), step_scale=jnp.asarray(scale), jump=f(cfg.jump),
+                           ess=f(cfg.ess))
+
+
+def spread(a: AnnealConfig) -> bool:
+    """Whether the members start at points of their own (each evaluated), not all at one: a
+    program's structure (`experiment.static_signature`)."""
+    return MODES[a.mode].has_current and (a.init_spread > 0 or bool(a.random_start) or bool(a.islands)
+                                          or a.untrained == "random")
 
 
 def _groups(sp: Space) -> dict[str, np.ndarray]:
@@ -165,7 +197,8 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     P, K = a.population, a.best_evals
     # without current points (an ES samples afresh) there is nothing to re-evaluate and no start to spread
     paired = strategy.has_current and a.noise == "paired"
-    spread = strategy.has_current and (a.init_spread > 0 or bool(a.random_start))
+    spread_out = spread(a)
+    random_untrained = a.untrained == "random"
     run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
     # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
@@ -191,37 +224,68 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
                            jnp.concatenate([keys, keys]), point, kn)
         return jax.tree.map(lambda t: t[:K], both), jax.tree.map(lambda t: t[K:], both)
 
+    def untrained(key, point, kn: DevelopKnobs):
+        """The seed's own untrained start: phases uniform, gains in the top `untrained_gains` of
+        their bounds, the twist the given start's; P candidates a draw, the first that falls within
+        `untrained_fall_s` taken (after 8 draws, the one that fell soonest)."""
+        def draw(k):
+            u = jax.random.uniform(k, (P, space.size))
+            x = jnp.where(groups["gains"], 1.0 - kn.untrained_gains * u, u)
+            x = jnp.where(groups["twist"], kn.x0, x)
+            terms = evaluate_at(x, keys_at(k, 0, P), point, kn)
+            soon = jnp.where(terms.fell, terms.fall_time, jnp.inf)
+            return x, soon
+
+        def body(carry):
+            i, best, soonest = carry
+            x, soon = draw(jax.random.fold_in(key, i))
+            j = jnp.argmin(soon)
+            better = soon[j] < soonest
+            return i + 1, jnp.where(better, x[j], best), jnp.where(better, soon[j], soonest)
+
+        def going(carry):
+            i, _, soonest = carry
+            return (i < 8) & ~(soonest <= kn.untrained_fall_s)
+
+        _, x0, _ = jax.lax.while_loop(going, body, (0, kn.x0, jnp.asarray(jnp.inf, jnp.float32)))
+        return x0
+
     def init(kn: DevelopKnobs):
         k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
         point = schedule.lookup(kn.schedule, 0)
+        x0 = untrained(jax.random.fold_in(k_start, 2), point, kn) if random_untrained else kn.x0
         # the start point on 2K keys: the race's batch size, so no third batch size to compile
-        start_a, start_b = race_round(kn.x0, kn.x0, k_eval, 0, point, kn)
+        start_a, start_b = race_round(x0, x0, k_eval, 0, point, kn)
         start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
-        race = racing.init(kn.x0, start, P)
-        if spread:  # static (experiment.static_signature): spread or not is a program's structure
-            x = anneal.reflect(kn.x0 + kn.init_spread * jax.random.normal(k_start, (P, space.size)))
+        race = racing.init(x0, start, P)
+        if spread_out:  # static (experiment.static_signature): spread or not is a program's structure
+            x = anneal.reflect(x0 + kn.init_spread * jax.random.normal(k_start, (P, space.size)))
             uniform = jax.random.uniform(jax.random.fold_in(k_start, 1), (P, space.size))
-            x = jnp.where(kn.random_start > 0, uniform, x)
+            x = islands.seed(jnp.where(kn.random_start > 0, uniform, x), space, a.islands)
             terms = evaluate_at(x, keys_at(k_eval, 1, P), point, kn)
         else:  # every chain starts at x0: one draw of its cost serves all (not P copies of one point)
-            x = kn.x0
+            x = x0
             terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), start)
         f = objective.cost(terms, weights_at(point, kn), kn.scales)
-        return RunState(search=strategy.init(k_sa, x, f, kn.sa, aux0=terms), race=race)
+        return RunState(search=strategy.init(k_sa, x, f, kn.sa, aux0=terms), race=race, start=x0)
 
     def chunk(state: RunState, kn: DevelopKnobs):
         rollout_key = jax.random.fold_in(kn.key, 1)  # initial-state noise: fold_in(iteration)
         race_key = jax.random.fold_in(kn.key, 2)  # the race's rollouts, independent of the search
 
         def step(run: RunState, _):
-            sa, race = run
+            sa, race, x0 = run
             it = sa.iteration
             point = schedule.lookup(kn.schedule, it)
             wt = weights_at(point, kn)
-            # a stage cools to stage_cooling of its start in its temperature steps, one every `sweeps` iterations
+            # a stage cools at least geometrically to its floor in its temperature steps, one every `sweeps`
+            # iterations: stage_cooling of its start, final_cooling in the last stage (which converges)
+            floor = jnp.where(point.stage == kn.schedule.stage[-1], kn.final_cooling, kn.stage_cooling)
             n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
-            sa_params = kn.sa._replace(cooling=kn.stage_cooling ** (1.0 / n_steps))
-            sa, proposals = strategy.ask(sa, sa_params, point.mask, restart=point.stage_start)
+            sa_params = kn.sa._replace(cooling=floor ** (1.0 / n_steps))
+            cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
+            at = Step(mask=point.mask, restart=point.stage_start, cool=cool, floor=floor)
+            sa, proposals = strategy.ask(sa, sa_params, at)
             keys = keys_at(rollout_key, it, P)
             if paired:  # the current points and their proposals under the same keys, in one batch
                 both = evaluate_at(jnp.concatenate([sa.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
@@ -240,16 +304,15 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
                                       wt, kn.scales)
 
             df = bare(terms) - bare(sa.aux)
-            cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
-            sa = strategy.tell(sa, proposals, f_new, sa_params, restart=point.stage_start, cool=cool,
-                               aux_new=terms, valid=valid, standing=standing, df=df)
+            sa = strategy.tell(sa, proposals, Found(f=f_new, aux=terms, valid=valid, standing=standing, df=df),
+                               sa_params, at)
             index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
             t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
             coef = objective.coefficients(wt, kn.scales)
             race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it)
             row = _metrics(it, point, wt, strategy.metrics(sa, sa_params, groups), sa, f_new, terms, race, coef,
-                           kn.x0, space)
-            return RunState(sa, race), row
+                           x0, space)
+            return RunState(sa, race, x0), row
 
         return jax.lax.scan(step, state, None, length=chunk_size)
 

@@ -22,7 +22,7 @@ from jax.typing import ArrayLike
 from mjx_infant.control.params import Space
 from mjx_infant.errors import ConfigError, UsageError
 from mjx_infant.optim import anneal
-from mjx_infant.optim.strategy import Strategy, select
+from mjx_infant.optim.strategy import Found, Step, Strategy, found, select
 
 ALGORITHMS = {"cma_es": "CMA_ES", "snes": "SNES", "open_es": "Open_ES"}  # mode -> evosax.algorithms class
 
@@ -95,6 +95,9 @@ class EvolutionStrategy(Strategy):
         if cfg.random_start:
             raise ConfigError(f"anneal.random_start {list(cfg.random_start)} does not apply to anneal.mode={cfg.mode}: "
                               "an evolution strategy starts from one mean")
+        if cfg.islands:
+            raise ConfigError(f"anneal.islands {list(cfg.islands)} does not apply to anneal.mode={cfg.mode}: an "
+                              "evolution strategy samples around one mean")
         if cfg.mode == "open_es" and cfg.population % 2:  # antithetic pairs
             raise ConfigError(f"anneal.population {cfg.population}: anneal.mode=open_es needs an even number")
 
@@ -133,11 +136,10 @@ class EvolutionStrategy(Strategy):
         return ESState(es=es, asked=xs, mask=jnp.ones(n, jnp.float32), f=f0, best_x=xs, best_f=f0,
                        iteration=jnp.zeros((), jnp.int32), key=key, aux=aux0, best_aux=aux0)
 
-    def ask(self, state: ESState, params: anneal.SAParams, mask: ArrayLike | None = None,
-            restart: ArrayLike = False) -> tuple[ESState, jax.Array]:
-        """(state, the (P, n) points to evaluate): reflected samples, the mean's values where `mask` is 0.
-        `restart` is the annealer's (a stage's start) and has no meaning here."""
-        del restart
+    def ask(self, state: ESState, params: anneal.SAParams, step: Step = Step()) -> tuple[ESState, jax.Array]:
+        """(state, the (P, n) points to evaluate): reflected samples, the mean's values where
+        `step.mask` is 0. The step's other fields are the annealer's and have no meaning here."""
+        mask = step.mask
         key, sub = jax.random.split(state.key)
         samples, es = self._es.ask(sub, state.es, self._params(params))
         asked = anneal.reflect(samples)
@@ -145,16 +147,16 @@ class EvolutionStrategy(Strategy):
         points = jnp.where(mask != 0, asked, es.mean)
         return state._replace(es=es, asked=asked, mask=mask, key=key), points
 
-    def tell(self, state: ESState, proposals: ArrayLike, f_new: ArrayLike, params: anneal.SAParams,
-             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
-             df: ArrayLike | None = None) -> ESState:
+    def tell(self, state: ESState, proposals: ArrayLike, result: Found | ArrayLike, params: anneal.SAParams,
+             step: Step = Step()) -> ESState:
         """Update evosax with the asked samples and the costs of `proposals` (the points `ask`
-        returned), and each slot's best. `restart`, `cool`, `valid`, `standing` and `df` are the
-        annealer's (its temperature and step-size control) and have no meaning here."""
-        del restart, cool, valid, standing, df
+        returned), and each slot's best. Of `result` only the costs and terms count here (falls and
+        uphill differences feed the annealer's temperature and step-size control); `step` not at all."""
+        del step
+        result = found(result)
+        aux_new = result.aux
         proposals = jnp.asarray(proposals, jnp.float32)
-        f_new = jnp.asarray(f_new, jnp.float32)
+        f_new = jnp.asarray(result.f, jnp.float32)
         key, sub = jax.random.split(state.key)
         es, _ = self._es.tell(sub, _whole(state.asked), _whole(f_new), state.es, self._params(params))
         tuned = state.mask != 0

@@ -4,11 +4,18 @@ As in evosax, a strategy object holds only static things (sizes, the box's geome
 hashable and jits as a static argument; its state is a PyTree and `init / ask / tell / recost`
 are pure functions of it. Each strategy also validates its own config keys (`check`), says which
 state fields are per member (sharded over the devices) and reports its own metrics.
+
+    state, x = strategy.ask(state, params, step)
+    state = strategy.tell(state, x, Found(f=cost(x), ...), params, step)
+
+Two records carry everything else, so that a new mechanism adds a field, not a parameter on every
+strategy: `Step`, where the schedule stands (what tunes, a stage's start, a temperature step), and
+`Found`, what the evaluation of the asked points found. A strategy ignores the fields it has no use for.
 """
 from __future__ import annotations
 
 import abc
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, NamedTuple, Protocol
 
 import jax
 import jax.numpy as jnp
@@ -16,6 +23,30 @@ import numpy as np
 from jax.typing import ArrayLike
 
 from mjx_infant.control.params import Space
+
+
+class Step(NamedTuple):
+    """Where the schedule stands at one iteration, as a strategy sees it."""
+
+    mask: Any = None  # (n,) or (P, n) 0/1: the coordinates that move (None: all)
+    restart: Any = False  # () bool: a stage starts at this iteration
+    cool: Any = True  # () bool: a temperature step follows the Metropolis test
+    floor: Any = 0.0  # () the lowest temperature of this stage, as a share of its start temperature
+
+
+class Found(NamedTuple):
+    """What evaluating the asked points found, one entry per member."""
+
+    f: Any  # (P,) costs
+    aux: Any = None  # (P, ...) the objective terms behind `f`, which travel with each point
+    valid: Any = None  # (P,) bool: the proposals that did not fall (None: all)
+    standing: Any = None  # (P,) bool: the current points that did not fall (None: all)
+    df: Any = None  # (P,) the uphill differences a stage's temperature is set from (None: f - current f)
+
+
+def found(value) -> Found:
+    """`value` as a `Found`: a bare (P,) array of costs is one with nothing else known."""
+    return value if isinstance(value, Found) else Found(f=value)
 
 
 class State(Protocol):
@@ -58,18 +89,13 @@ class Strategy(abc.ABC):
         """Start from x0 ((n,), or (P, n) where `has_current`) with costs f0 and terms aux0."""
 
     @abc.abstractmethod
-    def ask(self, state: State, params: Any, mask: ArrayLike | None = None,
-            restart: ArrayLike = False) -> tuple[State, jax.Array]:
-        """(state, (P, n) points to evaluate); entries where `mask` is 0 do not move. `restart`: a stage starts."""
+    def ask(self, state: State, params: Any, step: Step = Step()) -> tuple[State, jax.Array]:
+        """(state, (P, n) points to evaluate); entries where `step.mask` is 0 do not move."""
 
     @abc.abstractmethod
-    def tell(self, state: State, proposals: ArrayLike, f_new: ArrayLike, params: Any,
-             restart: ArrayLike = False, cool: ArrayLike = True, aux_new: Any = None,
-             valid: ArrayLike | None = None, standing: ArrayLike | None = None,
-             df: ArrayLike | None = None) -> State:
-        """The state after the points `ask` gave cost `f_new` (terms `aux_new`). `cool`: a temperature
-        step; `valid`/`standing`: the proposals/current points that did not fall; `df`: the uphill
-        differences a stage's temperature is set from (a strategy ignores what it has no use for)."""
+    def tell(self, state: State, proposals: ArrayLike, result: Found | ArrayLike, params: Any,
+             step: Step = Step()) -> State:
+        """The state after the points `ask` gave `result` (a `Found`, or a bare array of costs)."""
 
     @abc.abstractmethod
     def recost(self, state: State, f: ArrayLike, best_f: ArrayLike, restart: ArrayLike = False) -> State:
