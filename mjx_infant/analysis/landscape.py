@@ -179,8 +179,9 @@ def _hildebrand_figure(path: Path, rows: list[dict], ratios: list[str], tol: flo
         if best in shown:
             ax.scatter(best["hind_duty_percent"], best["diagonality_percent"], s=220, facecolor="none", ec="red",
                        lw=1.6, zorder=5)
-        ax.set_title(f"progress:power {ratio[1:]} × calibrated: {len(shown)} of {len(rs)} cells\n"
-                     f"(winner {best['cell']} ringed; its contacts: {best['hildebrand']})", fontsize=9)
+        ax.set_title(f"progress:power {ratio[1:]} × calibrated: {len(shown)} of {len(rs)} cells drawn\n"
+                     f"(winner {best['cell']}{' ringed' if best in shown else ', not drawn'}; its contacts: "
+                     f"{best['hildebrand']})", fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.85, label="score U (lower is better)")
     handles += [ax.scatter([], [], s=50, marker="o", color="0.6", ec="k", lw=0.5, label="regular contacts (named)"),
                 ax.scatter([], [], s=45, marker="X", color="0.6", ec="k", lw=0.3, label="irregular contacts"),
