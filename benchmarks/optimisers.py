@@ -9,8 +9,9 @@ Every optimiser starts from the centre of the normalised box with the same initi
 before evaluation; the annealer reflects). The annealer runs the whole run as one stage, as
 `optim/development.py` drives a stage: its first iteration restarts (T from the median uphill move),
 then T falls geometrically to `--stage-cooling` of that by the last iteration; `AnnealConfig`'s
-defaults for the rest. `chains+sel` is `chains` with `anneal.selection` 1 (resampling toward the
-winners). Each function has its optimum at an interior point c off the centre,
+defaults for the rest (its ESS rule, `anneal.ess`, included). `chains+sel` is `chains` with
+`anneal.selection` 1 (resampling toward the winners); `walkers+geometric` the walkers with
+`anneal.ess` 0 (geometric cooling alone, the default before 2026-12-24). Each function has its optimum at an interior point c off the centre,
 x -> z = L (x - c) with L the usual domain's width. `noisy_sphere` is the sphere whose optimum each
 evaluation displaces by N(0, (0.01)^2 I) in unit coordinates (like a rollout's random initial
 state); there the annealer runs its noise-aware protocol (the current points re-evaluated under
@@ -18,7 +19,9 @@ their proposals' keys, 2 evaluations per member and iteration), so the evosax st
 the iterations, and every result is the *true* value (the mean over the noise) of the point the
 optimiser reports as its best. Every evaluation counts (the column `evals / it`); the crawl's
 develop program spends 2P + 2K rollouts per iteration (pairing and the race for the best), which
-this benchmark's oracle best (its true value) does not need.
+this benchmark's oracle best (its true value) does not need; the column "develop's count" gives
+the evaluations to 1 % at that count for the annealer (2P + 2 x 4 per iteration at
+the default `best_evals`), the search's own for evosax's strategies.
 
 Per optimiser, function and population: the median and interquartile range over the seeds of the
 final best's value, and the evaluations the best-so-far needed to reach 1 % of the start value
@@ -90,8 +93,9 @@ def objective(name, n):
 def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
     """(jit(seeds -> the best's true value after each iteration), evaluations per iteration).
     `optimiser`: an annealer mode, or chains+sel for `chains` with `anneal.selection` 1."""
-    mode, _, sel = optimiser.partition("+")
-    a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if sel else 0.0)
+    mode, _, variant = optimiser.partition("+")
+    a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if variant == "sel" else 0.0,
+                     **({"ess": 0.0} if variant == "geometric" else {}))
     annealer = MODES[mode](pop_size=P, num_dims=n)  # tempering's ladder at its defaults, AnnealConfig's
     params = sa_params(a)._replace(cooling=jnp.float32(stage_cooling ** (1.0 / iters)))
     cost, true = objective(name, n)
@@ -171,8 +175,8 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=700)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--functions", nargs="+", default=list(FUNCTIONS), choices=list(FUNCTIONS))
-    ap.add_argument("--optimisers", nargs="+", default=["walkers", "chains", "chains+sel", "tempering",
-                                                         "SA", "CMA_ES", "SNES", "OpenES"])
+    ap.add_argument("--optimisers", nargs="+", default=["walkers", "walkers+geometric", "chains", "chains+sel",
+                                                         "tempering", "SA", "CMA_ES", "SNES", "OpenES"])
     ap.add_argument("--stage-cooling", type=float, default=1e-4,
                     help="the annealer's final temperature over its start temperature")
     ap.add_argument("--out", default=None, help="append the markdown table to this file")
@@ -181,8 +185,8 @@ def main() -> None:
     table = Table(f"Machine: {bench.machine()}. {n} dimensions, {args.iterations} annealer iterations (one stage "
                   f"cooling to {args.stage_cooling:g} of its start), {args.seeds} "
                   "seeds: median [IQR] of the final best's true value; median evaluations to 1 % of the start value.",
-                  "", "| function | population | optimiser | evals / it | final best | evaluations to 1 % | seconds |",
-                  "|---|---:|---|---:|---|---:|---:|")
+                  "", "| function | population | optimiser | evals / it | final best | evaluations to 1 % | "
+                  "develop's count | seconds |", "|---|---:|---|---:|---|---:|---:|---:|")
     seeds = jnp.arange(args.seeds)
     for name in args.functions:
         start = float(objective(name, n)[1](jnp.full((1, n), 0.5))[0])
@@ -194,8 +198,11 @@ def main() -> None:
                 t0 = time.perf_counter()
                 curves = jax.block_until_ready(run(seeds))
                 med, q1, q3, to_1pc = summarise(curves, evals, start)
+                # the develop program's count: 2P (paired) + 2 x best_evals (the race) per iteration
+                develop = evals if make is evosax_run else 2 * P + 2 * AnnealConfig().best_evals
+                fmt = lambda e: "-" if to_1pc is None else f"{to_1pc / evals * e:,.0f}"  # noqa: E731
                 table.row(f"| {name} | {P} | {opt} | {evals} | {med:.3g} [{q1:.3g}, {q3:.3g}] | "
-                          f"{'-' if to_1pc is None else f'{to_1pc:,.0f}'} | {time.perf_counter() - t0:.1f} |")
+                          f"{fmt(evals)} | {fmt(develop)} | {time.perf_counter() - t0:.1f} |")
     table.append_to(args.out)
 
 

@@ -11,6 +11,7 @@ cpg:
 anneal:
   population: 4096
   mode: walkers
+  islands: [start, trot, ls_walk, ds_walk]  # 1024 walkers on each pattern (optim/islands.py)
   t0: 1.0
   sigma0: 0.08
 schedule:

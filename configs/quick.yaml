@@ -10,6 +10,9 @@ episode:
 anneal:
   population: 8
   best_evals: 2
+  # two walkers on each of four phase patterns, each island tuning its own gains (optim/islands.py):
+  # the start's own (all in phase), the trot and the two singlefoot walks
+  islands: [start, trot, ls_walk, ds_walk]
 schedule:
   ramp: 3
   stages:

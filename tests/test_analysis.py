@@ -13,7 +13,7 @@ from mjx_infant import cli
 from mjx_infant.model.body import LIMBS
 
 ROOT = Path(__file__).parents[1]
-TINY = ["anneal.population=2", "episode.seconds=1.0", "run.chunk=1", "run.checkpoint_every=1", "schedule.ramp=1",
+TINY = ["anneal.population=2", "anneal.islands=[start, trot]", "episode.seconds=1.0", "run.chunk=1", "run.checkpoint_every=1", "schedule.ramp=1",
         "analysis.seconds=1.0", "analysis.transient=0.2"] + [
     f"schedule.stages.{s}.iterations=1" for s in ("tones", "primitive", "efficient", "bipedal")]
 

@@ -67,7 +67,7 @@ def test_cost_from_stored_terms_follows_the_weights():
 
 
 def test_chains_carry_their_terms_across_a_weight_change():
-    overrides = ["anneal.population=3", "episode.seconds=0.1", "schedule.ramp=1"] + [
+    overrides = ["anneal.population=3", "anneal.islands=[]", "episode.seconds=0.1", "schedule.ramp=1"] + [
         f"schedule.stages.{s}.iterations=1" for s in schedule.STAGES]
     cfg = experiment.load(ROOT / "configs" / "quick.yaml", overrides)
     run = experiment.make_run(cfg, mjx_infant.build(cfg), chunk=4)

@@ -14,7 +14,7 @@ from mjx_infant.jobs import develop, sweep
 from mjx_infant.jobs.runfolder import RunFolder
 
 ROOT = Path(__file__).parents[1]
-TINY = {"anneal.population": 2, "episode.seconds": 0.2, "run.chunk": 2, "run.checkpoint_every": 2,
+TINY = {"anneal.population": 2, "anneal.islands": ["start", "trot"], "episode.seconds": 0.2, "run.chunk": 2, "run.checkpoint_every": 2,
         "schedule.ramp": 1, **{f"schedule.stages.{s}.iterations": 1 for s in ("tones", "primitive", "efficient", "bipedal")}}
 REVERSED = ["bipedal", "efficient", "primitive", "tones"]
 

@@ -10,7 +10,8 @@ from pathlib import Path
 ROOT = Path(__file__).parents[1]
 TINY = ["anneal.population=4", "episode.seconds=0.6", "schedule.stages.tones.iterations=2",
         "schedule.stages.primitive.iterations=2", "schedule.stages.efficient.iterations=2",
-        "schedule.stages.bipedal.iterations=2", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1"]
+        "schedule.stages.bipedal.iterations=2", "run.chunk=2", "run.checkpoint_every=2", "schedule.ramp=1",
+        "anneal.islands=[start, trot]"]  # quick.yaml's four islands, halved: the JAX engine's 2 chains split too
 # Per engine, what it runs on top of TINY.
 ENGINE_SETS = {"auto": [], "c": [], "jax": ["episode.seconds=0.2", "anneal.population=2"]}
 

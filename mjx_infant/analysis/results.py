@@ -1,8 +1,9 @@
 """A run folder read back for analysis: its config, metrics and summary (`RunResults`), and
 re-simulations of its trained and untrained parameters with traces.
 
-"Trained" is the run's best parameters (`best_params.json`); "untrained" is the run's initial
-parameters (`anneal.initial`, or the middle of every bound). Both are re-simulated from the run's
+"Trained" is the run's best parameters (`best_params.json`); "untrained" is the run's start
+(`start_params` in summary.json: `anneal.initial`, the middle of every bound, or the seed's own
+draw under `anneal.untrained: random`). Both are re-simulated from the run's
 own config, so the figures show exactly what the optimiser's rollouts did.
 """
 from __future__ import annotations
@@ -32,8 +33,10 @@ class RunResults:
     def params(self, which: str):
         if which == "best":
             return self.space.load(self.folder.best_params_file)
-        if which == "initial":
-            return self.space.initial(self.config.anneal.initial)
+        if which == "initial":  # the run's own start (a seed's draw under anneal.untrained: random)
+            start = self.summary.get("start_params")
+            return self.space.from_json(start, str(self.folder.summary_file)) if start else \
+                self.space.initial(self.config.anneal.initial)
         raise UsageError(f"--params must be 'best' or 'initial', got {which!r}")
 
 

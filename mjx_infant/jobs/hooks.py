@@ -11,16 +11,35 @@ import signal
 import sys
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 from tqdm import tqdm
 
 from mjx_infant import config, experiment
 from mjx_infant.control.rollout import Terms
 from mjx_infant.errors import UsageError
-from mjx_infant.jobs import interrupts, processes, stage_bests
+from mjx_infant.jobs import interrupts, lock, processes, stage_bests
 from mjx_infant.jobs.checkpoint import Checkpoints
 from mjx_infant.jobs.loop import Chunk
-from mjx_infant.jobs.runfolder import RunFolder
+from mjx_infant.jobs.runfolder import LOCK, RunFolder
+
+
+class FolderGuard:
+    """Stops the job before the hooks after it write anything, once a run folder was deleted or
+    replaced under it (its lock file is gone or another file): a checkpoint and results written
+    there would belong to no run, and its resume would find no run folder."""
+
+    def __init__(self, folders: list[RunFolder]):
+        self._folders = folders
+
+    def after_chunk(self, c: Chunk) -> None:
+        gone = [f.path for f in self._folders if processes.is_primary() and lock.replaced(f.lock_file)]
+        if processes.any_process(bool(gone)):
+            where = ", ".join(map(str, gone)) or "a run folder (on the primary process)"
+            raise UsageError(f"{where} was deleted or replaced while this job ran (its {LOCK} is gone or another "
+                             f"file); the job stopped at iteration {c.iteration} and wrote nothing more there: "
+                             "resume the run where its folder is now, if it was moved, or start it again with "
+                             "`mjx-infant develop CONFIG --run-dir ... --overwrite`")
 
 
 class MetricsLog:
@@ -76,6 +95,8 @@ def write_results(folders: list[RunFolder], orders: list, rows: list[dict], fail
     chains_x, chains_u = processes.gather(search.best_x), processes.gather(search.best_f)  # all processes
     if not processes.is_primary():
         return
+    space = experiment.space(folders[0].load_config())  # the run's own start: drawn per seed with anneal.untrained random
+    starts = [space.to_json(space.from_unit(jnp.asarray(x))) for x in np.asarray(state.start)]
     for r, (folder, order, row, failure) in enumerate(zip(folders, orders, rows, failures)):
         finished = iteration >= total and failure is None
         summary = {"status": "failed" if failure else "done" if finished else "stopped",
@@ -85,6 +106,7 @@ def write_results(folders: list[RunFolder], orders: list, rows: list[dict], fail
                    "best_count": row["best_count"], "best_stage": row["best_stage_name"],
                    "best_terms": {k: row[f"best_{k}"] for k in Terms._fields},
                    "best_params": row["best_params"], "draw_best_U": row["draw_best_U"],
+                   "start_params": starts[r],
                    "stages": list(order), "stage_bests": stage_bests.summarize(folder.metrics())}
         if failure:
             summary["reason"] = failure

@@ -204,15 +204,17 @@ class Annealer(Strategy):
             raise ConfigError(f"anneal.sigma0 {cfg.sigma0} must lie in [anneal.sigma_min {cfg.sigma_min}, "
                               f"anneal.sigma_max {cfg.sigma_max}]")
         islands = max(len(cfg.islands), 1)
-        if cfg.population % islands or cfg.population // islands < 2:
+        if cfg.population % islands:
             raise ConfigError(f"anneal.population {cfg.population} must be a multiple of the {islands} anneal.islands "
-                              f"{list(cfg.islands)}, with at least 2 members on each")
+                              f"{list(cfg.islands)}")
 
     @classmethod
     def build(cls, cfg, space: Space) -> Annealer:
         circular, jumps = circle(space)
-        return cls(pop_size=cfg.population, num_dims=space.size, circular=circular, jumps=jumps,
-                   islands=max(len(cfg.islands), 1))
+        # islands hold their patterns: a move between gaits would take an island into another's
+        # basin before its own gains are tuned (the pattern an island leaves is better only then)
+        return cls(pop_size=cfg.population, num_dims=space.size, circular=circular,
+                   jumps=() if cfg.islands else jumps, islands=max(len(cfg.islands), 1))
 
     @staticmethod
     def default_params() -> SAParams:

@@ -44,7 +44,7 @@ class AnnealConfig:
                                      "population still spread over its basin)")
     final_cooling: float = param(1e-4, lo=0.0, lo_open=True, hi=1.0,
                                  doc="the floor of T in the last stage, over T at its start (it converges)")
-    ess: float = param(0.5, lo=0.0, hi=0.99,
+    ess: float = param(0.9, lo=0.0, hi=0.99,
                        doc="a temperature step cools as far as keeps this share of the resampling weights' "
                            "effective sample size (adaptive annealing), and at least geometrically to the "
                            "stage's floor by its end; 0: geometric only")

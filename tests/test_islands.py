@@ -1,0 +1,142 @@
+"""Islands seeded on phase patterns (`optim/islands.py`, `anneal.islands`): the search that crosses
+phase basins. The known answer: a cost with two phase basins, where the other basin is better only
+once its gains are re-tuned, found from the worse one."""
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from mjx_infant import experiment
+from mjx_infant.control import patterns
+from mjx_infant.optim import anneal, development, islands
+
+P = 8
+
+
+def _lags(x, limbs):
+    """(..., 3) the footfall lags [cycles] of RA, LL, RL after LA of unit points `x`."""
+    u = np.asarray(x)[..., limbs]
+    return np.mod(u[..., :1] - u[..., 1:], 1.0)
+
+
+def _near(lags, pattern, tol=0.1):
+    d = np.abs(np.mod(lags - np.asarray(patterns.footfalls(*patterns.GAITS[pattern])[1:]) + 0.5, 1.0) - 0.5)
+    return np.all(d < tol, axis=-1)
+
+
+def _two_basins(space):
+    """make_rollout's stand-in: the start's in-phase pattern (pronk) stands with tracking
+    1 + 10 |g - 0.5|^2 over the first four gains g (tuned: the start's gains are 0.5); the trot
+    stands with 10 |g - 0.85|^2, better (below 1) only near its own gains (4.9 at the start's);
+    every other pattern falls (tracking 8). So a trot reached with the start's gains is worse by
+    3.9, and its basin is better by 1 once tuned."""
+    from mjx_infant.control.rollout import Result, Terms
+
+    limbs = np.asarray(anneal.circle(space)[0][:4])
+
+    def make(infant, sp, episode, worlds=1):
+        def rollout(p, key, g):
+            x = sp.to_unit(p)
+            u = x[limbs]
+            lags = jnp.mod(u[0] - u[1:], 1.0)
+
+            def near(name):
+                target = jnp.asarray(patterns.footfalls(*patterns.GAITS[name])[1:])
+                return jnp.all(jnp.abs(jnp.mod(lags - target + 0.5, 1.0) - 0.5) < 0.1)
+
+            gains = x[:4]
+            pronk, trot = near("pronk"), near("trot")
+            tracking = jnp.where(pronk, 1.0 + 10 * jnp.sum((gains - 0.5) ** 2),
+                                 jnp.where(trot, 10 * jnp.sum((gains - 0.85) ** 2), 8.0))
+            zero = jnp.zeros((), jnp.float32)
+            return Result(Terms(tracking=tracking, forward=zero, distance=zero, power=zero, eye_height=zero,
+                                fell=~(pronk | trot), fall_time=zero, nonfinite=jnp.zeros((), bool),
+                                nonfinite_time=zero), None)
+        return rollout
+    return make
+
+
+def test_seeding_sets_each_islands_limb_phases_and_keeps_the_rest():
+    cfg = experiment.load(None, [f"anneal.population={P}"])
+    sp = experiment.space(cfg)
+    limbs = np.asarray(anneal.circle(sp)[0][:4])
+    x = jax.random.uniform(jax.random.key(0), (P, sp.size))
+    names = ("start", "trot", "ls_walk", "pronk")
+    out = np.asarray(islands.seed(x, sp, names))
+    others = np.setdiff1d(np.arange(sp.size), limbs[1:])
+    np.testing.assert_array_equal(out[:, others], np.asarray(x)[:, others])  # gains, LA, torso phase, twist
+    np.testing.assert_array_equal(out[:2], np.asarray(x)[:2])  # "start" keeps its own phases
+    for k, name in enumerate(names[1:], start=1):
+        assert np.all(_near(_lags(out[2 * k:2 * k + 2], limbs), name, tol=1e-5)), name
+    with pytest.raises(Exception, match="unknown pattern 'gallop'"):
+        experiment.load(None, ["anneal.islands=[start, gallop]"])
+    with pytest.raises(Exception, match="anneal.population 6 must be a multiple"):
+        experiment.load(None, ["anneal.population=6", "anneal.islands=[start, trot, pace, bound]"])
+
+
+def test_islands_find_the_basin_that_is_better_only_once_tuned(infant, monkeypatch):
+    """From the worse basin (all members at the start's tuned pronk), the islands [start, trot]
+    end with their champion on the trot below the pronk's best; the same search without islands
+    never leaves the pronk (its moves to the trot, `anneal.jump` included, land with the pronk's
+    gains, worse by 3.9, and are rejected). 4 seeds each, one vmapped program."""
+    base = [f"anneal.population={P}", "anneal.best_evals=2", "schedule.order=[efficient]",
+            "schedule.stages.efficient.iterations=80", "anneal.jump=0.1"]
+    cfgs = {name: [experiment.load(None, [*base, f"anneal.seed={s}", *extra]) for s in range(4)]
+            for name, extra in (("islands", ["anneal.islands=[start, trot]"]), ("none", []))}
+    sp = experiment.space(cfgs["none"][0])
+    limbs = np.asarray(anneal.circle(sp)[0][:4])
+    monkeypatch.setattr(development.rollout, "make_rollout", _two_basins(sp))
+    best = {}
+    for name, group in cfgs.items():
+        dev = experiment.make_run(group[0], infant, chunk=80)
+        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
+        state = jax.jit(jax.vmap(dev.init))(kn)
+        state, m = jax.jit(jax.vmap(dev.chunk))(state, kn)
+        best[name] = (np.asarray(state.race.point), np.asarray(m["best_tracking"])[:, -1])
+    point, tracking = best["islands"]
+    assert np.all(_near(_lags(point, limbs), "trot")) and np.all(tracking < 0.9), (tracking, _lags(point, limbs))
+    point, tracking = best["none"]
+    assert np.all(_near(_lags(point, limbs), "pronk")) and np.all(tracking >= 1.0), (tracking, _lags(point, limbs))
+
+
+def test_a_seeded_basin_survives_only_on_its_own_island():
+    """The isolation: half the walkers seeded on the other basin (coordinate 0 at 1/2, with the
+    start's gains, worse by 3.9) tune their way below the start's basin on an island of their
+    own; in one population the same seeds are resampled away while they are still worse, and its
+    moves between the basins land with the other basin's gains."""
+    from mjx_infant.optim.strategy import Found, Step
+    from mjx_infant.optim.walkers import Walkers
+
+    def cost(x):
+        phase = jnp.abs(jnp.mod(x[:, 0] + 0.5, 1.0) - 0.5)  # distance to 0 on the circle
+        gains = x[:, 1:]
+        a = 1.0 + 10 * jnp.sum((gains - 0.5) ** 2, -1)
+        b = 10 * jnp.sum((gains - 0.85) ** 2, -1)
+        fell = (phase > 0.1) & (phase < 0.4)
+        return jnp.where(phase <= 0.1, a, jnp.where(fell, 8.0, b)), ~fell
+
+    def run(count, seed):
+        # as `Annealer.build` makes them: islands hold their patterns; one population jumps between them
+        annealer = Walkers(pop_size=P, num_dims=5, circular=(0,), jumps=() if count > 1 else ((0,),), islands=count)
+        params = annealer.default_params()._replace(sigma0=jnp.float32(0.08), sigma_max=jnp.float32(0.15),
+                                                    ess=jnp.float32(0.9), jump=jnp.float32(0.1),
+                                                    adapt_rate=jnp.float32(0.3), sigma_min=jnp.float32(0.002))
+        x0 = jnp.full((P, 5), 0.5).at[:, 0].set(0.0).at[P // 2:, 0].set(0.5)
+        f0, _ = cost(x0)
+        iters = 80
+        params = params._replace(cooling=jnp.float32(1e-3 ** (1 / iters)))
+
+        def step(state, it):
+            at = Step(restart=it == 0, floor=1e-3)
+            state, x = annealer.ask(state, params, at)
+            f, valid = cost(x)
+            df = jnp.where(valid, f - state.f, jnp.nan)
+            return annealer.tell(state, x, Found(f, valid=valid, df=df), params, at), None
+
+        state = annealer.init(jax.random.key(seed), x0, f0, params)
+        state = jax.lax.scan(step, state, jnp.arange(iters))[0]
+        return jnp.min(state.best_f)
+
+    best = {count: np.asarray(jax.jit(jax.vmap(lambda s: run(count, s)))(jnp.arange(4))) for count in (2, 1)}
+    assert np.all(best[2] < 0.9), best
+    assert np.all(best[1] >= 1.0), best
