@@ -140,3 +140,45 @@ def test_a_seeded_basin_survives_only_on_its_own_island():
     best = {count: np.asarray(jax.jit(jax.vmap(lambda s: run(count, s)))(jnp.arange(4))) for count in (2, 1)}
     assert np.all(best[2] < 0.9), best
     assert np.all(best[1] >= 1.0), best
+
+
+def _falls_at(time_of):
+    """make_rollout's stand-in whose point falls at `time_of(unit point)` seconds, tracking 1."""
+    from mjx_infant.control.rollout import Result, Terms
+
+    def make(infant, sp, episode, worlds=1):
+        def rollout(p, key, g):
+            x = sp.to_unit(p)
+            zero = jnp.zeros((), jnp.float32)
+            return Result(Terms(tracking=jnp.ones(()), forward=zero, distance=zero, power=zero, eye_height=zero,
+                                fell=jnp.ones((), bool), fall_time=time_of(x), nonfinite=jnp.zeros((), bool),
+                                nonfinite_time=zero), None)
+        return rollout
+    return make
+
+
+@pytest.mark.parametrize("limit, soonest", [(2.0, None), (0.5, 3.5)])
+def test_a_random_untrained_start_is_stiff_out_of_phase_and_falls_in_time(infant, monkeypatch, limit, soonest):
+    """Each seed draws its own start: phases anywhere on the cycle, gains in the top half of their
+    bounds, the twist the given start's, and one that falls within the limit. Here a point falls at
+    6 (1 - g) s, g its first gain's unit coordinate, so 2 s needs g >= 2/3 (two in three draws).
+    Where no candidate can fall in time (3 + g s against 0.5 s), the start is the soonest of all 8
+    draws: near 3.5 s (g >= 1/2)."""
+    time_of = (lambda x: 6.0 * (1.0 - x[0])) if soonest is None else (lambda x: 3.0 + x[0])
+    cfgs = [experiment.load(None, [f"anneal.population={P}", "anneal.untrained=random", f"anneal.seed={s}",
+                                   f"anneal.untrained_fall_s={limit}", "schedule.order=[efficient]",
+                                   "schedule.stages.efficient.iterations=2"]) for s in range(4)]
+    sp = experiment.space(cfgs[0])
+    monkeypatch.setattr(development.rollout, "make_rollout", _falls_at(time_of))
+    dev = experiment.make_run(cfgs[0], infant, chunk=2)
+    kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in cfgs])
+    start = np.asarray(jax.jit(jax.vmap(dev.init))(kn).start)
+    gains = sp.group_mask(tuple(f"gains:{g}" for g in development.DEV_GROUPS)) > 0
+    phases = sp.group_mask(("gamma",)) > 0
+    assert np.all(start[:, gains] >= 0.5) and np.all(start[:, sp.group_mask(("twist",)) > 0] == 0.5)
+    assert np.unique(start[:, phases]).size == start[:, phases].size  # every seed its own phases
+    falls = np.asarray([float(time_of(jnp.asarray(x))) for x in start])
+    if soonest is None:
+        assert np.all(falls <= limit), falls
+    else:
+        assert np.all((falls >= soonest) & (falls < soonest + 0.05)), falls  # the best of 64 candidates

@@ -226,8 +226,8 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
 
     def untrained(key, point, kn: DevelopKnobs):
         """The seed's own untrained start: phases uniform, gains in the top `untrained_gains` of
-        their bounds, the twist the given start's; P candidates a draw, the first that falls within
-        `untrained_fall_s` taken (after 8 draws, the one that fell soonest)."""
+        their bounds, the twist the given start's; P candidates a draw, each simulated once, until a
+        draw's soonest fall comes within `untrained_fall_s` (at most 8 draws): the soonest to fall."""
         def draw(k):
             u = jax.random.uniform(k, (P, space.size))
             x = jnp.where(groups["gains"], 1.0 - kn.untrained_gains * u, u)
