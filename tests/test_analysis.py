@@ -30,7 +30,7 @@ def test_analyze_writes_figures_and_report(run_dir):
     assert cli.main(["analyze", str(run_dir)]) == 0
     report = (run_dir / "report.md").read_text()
     names = ["gains_kp", "gains_kd", "phases", "objective", "roll_phase_portrait", "leg_force", "gait_diagram",
-             "snapshots_trained", "snapshots_untrained"]
+             "hildebrand", "snapshots_trained", "snapshots_untrained"]
     for name in names:
         path = run_dir / "figures" / f"{name}.png"
         img = np.asarray(Image.open(path).convert("L"))

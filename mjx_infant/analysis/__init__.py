@@ -7,7 +7,8 @@ import importlib
 
 _EXPORTS = {"RunResults": "results", "load": "results", "resimulate": "results", "analyze": "report",
             "gait_metrics": "report", **{f: "figures" for f in ("fig_force", "fig_gains", "fig_gait_diagram",
-                                                                 "fig_objective", "fig_phases", "fig_roll")}}
+                                                                 "fig_hildebrand", "fig_objective", "fig_phases",
+                                                                 "fig_roll")}}
 
 __all__ = sorted(_EXPORTS)
 
