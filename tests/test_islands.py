@@ -63,6 +63,9 @@ def test_seeding_sets_each_islands_limb_phases_and_keeps_the_rest():
     x = jax.random.uniform(jax.random.key(0), (P, sp.size))
     names = ("start", "trot", "ls_walk", "pronk")
     out = np.asarray(islands.seed(x, sp, names))
+    assert patterns.lags("d50") == patterns.GAITS["trot"] and patterns.lags("d25") == patterns.GAITS["ls_walk"]
+    assert patterns.lags("d75") == patterns.GAITS["ds_walk"] and patterns.lags("d0") == patterns.GAITS["pace"]
+    assert patterns.lags("d37.5") == (0.5, 0.125) and patterns.lags("d100") is None and patterns.lags("dx") is None
     others = np.setdiff1d(np.arange(sp.size), limbs[1:])
     np.testing.assert_array_equal(out[:, others], np.asarray(x)[:, others])  # gains, LA, torso phase, twist
     np.testing.assert_array_equal(out[:2], np.asarray(x)[:2])  # "start" keeps its own phases

@@ -14,6 +14,23 @@ GAITS = {"pronk": (0.0, 0.0), "bound": (0.0, 0.5), "pace": (0.5, 0.5), "trot": (
          "ls_walk": (0.5, 0.25), "ds_walk": (0.5, 0.75)}
 
 
+def lags(name: str) -> tuple[float, float] | None:
+    """(x, y) of a named pattern: one of `GAITS`, or `d<D>` for the symmetrical gait whose
+    forelimb lands D percent of the cycle after the same side's hindlimb (Hildebrand's
+    diagonality: on x = 1/2 the left leg lands at 1/2 + y, so D = 50 - 100 y; `d50` is the
+    trot, `d25` the lateral-sequence singlefoot); None where `name` is neither."""
+    if name in GAITS:
+        return GAITS[name]
+    if name.startswith("d"):
+        try:
+            d = float(name[1:])
+        except ValueError:
+            return None
+        if 0.0 <= d < 100.0:
+            return 0.5, (0.5 - d / 100.0) % 1.0
+    return None
+
+
 def footfalls(x: float, y: float) -> tuple[float, float, float, float]:
     """LA, RA, LL, RL footfall phases [cycles] of the pattern (x, y)."""
     return 0.0, x % 1.0, (x + y) % 1.0, y % 1.0

@@ -84,8 +84,8 @@ class AnnealConfig:
     random_start: tuple[str, ...] = param((), doc="parameter groups (as in schedule.stages.*.groups) whose start "
                                           "each chain draws uniformly over their bounds (the annealer's modes only)")
     islands: tuple[str, ...] = param((), doc="phase patterns the members are split over, one island each (start, "
-                                     "pronk, bound, pace, trot, ls_walk, ds_walk; optim/islands.py); (): one "
-                                     "population (the annealer's walkers and chains)")
+                                     "pronk, bound, pace, trot, ls_walk, ds_walk, or d<D>: the symmetrical gait at "
+                                     "diagonality D %; optim/islands.py); (): one population (walkers and chains)")
     untrained: str = param("given", choices=("given", "random"),
                            doc="given: start from anneal.initial; random: each seed draws its own untrained start "
                                "(phases uniform, gains in the top untrained_gains of their bounds), redrawn "

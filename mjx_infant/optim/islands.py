@@ -28,13 +28,13 @@ from mjx_infant.errors import ConfigError
 from mjx_infant.optim import anneal
 
 START = "start"
-NAMES = (START, *patterns.GAITS)
 
 
 def check(names: tuple[str, ...]) -> None:
     for name in names:
-        if name not in NAMES:
-            raise ConfigError(f"anneal.islands: unknown pattern {name!r}; patterns are {list(NAMES)}")
+        if name != START and patterns.lags(name) is None:
+            raise ConfigError(f"anneal.islands: unknown pattern {name!r}; patterns are {START}, "
+                              f"{', '.join(patterns.GAITS)} or d<D> (a symmetrical gait at diagonality D %, 0 <= D < 100)")
 
 
 def seed(x: jax.Array, space: Space, names: tuple[str, ...]) -> jax.Array:
@@ -46,7 +46,7 @@ def seed(x: jax.Array, space: Space, names: tuple[str, ...]) -> jax.Array:
     if not phases:
         raise ConfigError("anneal.islands needs phases that span one whole cycle (params.gamma_bounds [0, 2 pi])")
     limbs = np.asarray(phases[:4])
-    lags = np.asarray([patterns.footfalls(*patterns.GAITS[n]) if n != START else (0.0,) * 4 for n in names])
+    lags = np.asarray([patterns.footfalls(*patterns.lags(n)) if n != START else (0.0,) * 4 for n in names])
     keep = np.asarray([n == START for n in names])
     island = np.arange(x.shape[0]) // (x.shape[0] // len(names))
     own = x[:, limbs]
