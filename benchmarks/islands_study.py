@@ -1,0 +1,89 @@
+"""Where a study's final bests landed among the phase patterns, against a landscape's optimum.
+
+    python benchmarks/islands_study.py STUDY_EXPORT --optimum X Y [--out FILE]
+
+STUDY_EXPORT is what `mjx-infant study SWEEP --export DIR` wrote (study.json, points/*/summary.json).
+Per seed: the final best's commanded footfall lags (x = RA - LA, y = RL - LA, cycles; LL mirrors
+them), the island pattern it lies nearest to (of its run's `anneal.islands`, placed on its own
+start), its commanded distance to the optimum (x, y) (the larger of the two circular differences),
+the stage whose best first lay off the start's own pattern (by more than 1/16 cycle), its
+contacts in the study's 10 s evaluation (Hildebrand's name, D, hind duty, stride CV, fall) and its
+common score against the study's `--compare` set. The share of seeds within 1/8 cycle of the
+optimum closes each arm.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from mjx_infant.control import patterns
+
+from _table import Table
+
+
+def lags(params: dict) -> np.ndarray:
+    """(x, y, x + y): RA, RL and LL footfall lags after LA [cycles] of a params JSON."""
+    g = params["gamma"]
+    f = lambda limb: (g["left_arm"] - g[limb]) / (2 * math.pi)  # noqa: E731  (gamma_i = -2 pi f_i)
+    return np.mod([f("right_arm"), f("right_leg"), f("left_leg")], 1.0)
+
+
+def circ(a, b) -> np.ndarray:
+    d = np.abs(np.mod(np.asarray(a) - np.asarray(b), 1.0))
+    return np.minimum(d, 1.0 - d)
+
+
+def gap(a: np.ndarray, x: float, y: float) -> float:
+    return float(np.max(circ(a[:2], [x, y])))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("export")
+    ap.add_argument("--optimum", nargs=2, type=float, required=True, metavar=("X", "Y"))
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    out = Path(args.export)
+    study = json.loads((out / "study.json").read_text())
+    rows = {(r["arm"], str(r["seed"])): r for r in study["rows"] if r["which"] == "best"}
+    scores = {(s["arm"], str(s["seed"])): s for s in study["scores"] if s["which"] == "best"}
+    ref = [s for s in study["scores"] if s["which"] == "given"]
+    ox, oy = args.optimum
+    table = Table(f"{out}: final bests against the optimum x = {ox:g}, y = {oy:g} (D {100 * (0.5 - oy) % 100:g} % "
+                  "on the symmetrical line)" + (f"; the compared set scores {ref[0]['score']:.3f}" if ref else ""), "",
+                  "| arm | seed | commanded x, y | nearest island | to optimum | off the start from | contacts "
+                  "| D % | hind duty % | stride CV | fell at s | score | vs compared |",
+                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|")
+    near = {}
+    for point in sorted((out / "points").iterdir()):
+        summary = json.loads((point / "summary.json").read_text())
+        cfg = yaml.safe_load((point / "config.yaml").read_text()) if (point / "config.yaml").exists() else {}
+        names = (cfg.get("anneal") or {}).get("islands") or []
+        arm, seed = point.name.split("_arm-")[-1], point.name.split("_")[0].split("-")[-1]
+        best = lags(summary["best_params"])
+        start = lags(summary["start_params"]) if "start_params" in summary else np.zeros(3)
+        seeds = {n: (start[:2] if n == "start" else np.asarray(patterns.lags(n))) for n in names}
+        island = min(seeds, key=lambda n: gap(best, *seeds[n])) if seeds else "-"
+        off = next((st["stage"] for st in summary["stage_bests"]
+                    if gap(lags(st["best_params"]), *start[:2]) > 1 / 16), "never")
+        r, s = rows.get((arm, seed), {}), scores.get((arm, seed), {})
+        d = gap(best, ox, oy)
+        near.setdefault(arm, []).append(d <= 1 / 8 + 1e-9)
+        vs = f"{s['score'] - ref[0]['score']:+.3f}" if s and ref else "-"
+        num = lambda key, fmt: "-" if r.get(key) is None else format(r[key], fmt)  # noqa: E731
+        table.row(f"| {arm} | {seed} | {best[0]:.2f}, {best[1]:.2f} | {island} | {d:.3f} | {off} | "
+                  f"{r.get('hildebrand', r.get('gait', '-'))} | {num('diagonality_percent', '.0f')} | "
+                  f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "
+                  f"{num('fall_time_s', '.1f')} | {s.get('score', math.nan):.3f} | {vs} |")
+    for arm, hits in near.items():
+        table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum.")
+    table.append_to(args.out)
+
+
+if __name__ == "__main__":
+    main()
