@@ -1,7 +1,8 @@
 """The `mjx-infant` command line. It owns its process: it picks the headless renderer, keeps
 orbax's per-save log lines and MJX's optional-backend notice off the terminal, remembers a Ctrl-C
-that arrives while a job starts (`jobs.interrupts`), and prints a `ConfigError` or `UsageError`
-as one line with exit status 2 (out of memory too; Ctrl-C: one line, status 130)."""
+that arrives while a job starts (`jobs.interrupts`), prints a `ConfigError` or `UsageError`
+as one line with exit status 2 (out of memory too; Ctrl-C: one line, status 130), and the
+package's own warnings as one line each."""
 from __future__ import annotations
 
 import argparse
@@ -12,6 +13,7 @@ import logging
 import os
 import shlex
 import sys
+import warnings
 from pathlib import Path
 
 from mjx_infant.errors import ConfigError, UsageError
@@ -34,6 +36,25 @@ def _own_process() -> None:
     logging.getLogger("asyncio").setLevel(logging.CRITICAL)
     with contextlib.redirect_stdout(io.StringIO()):  # "Failed to import warp" without warp-lang: expected
         import mujoco.mjx  # noqa: F401
+
+
+@contextlib.contextmanager
+def _one_line_warnings():
+    """The package's warnings shown as `mjx-infant: warning: ...` (Python's own display adds the
+    file, the line number and the source line), while the command runs; others as before. Only
+    their display changes: they stay warnings, for filters and whoever records them."""
+    default, package = warnings.formatwarning, Path(__file__).resolve().parent
+
+    def one_line(message, category, filename, lineno, line=None):
+        if Path(filename).resolve().is_relative_to(package):
+            return f"mjx-infant: warning: {message}\n"
+        return default(message, category, filename, lineno, line)
+
+    warnings.formatwarning = one_line
+    try:
+        yield
+    finally:
+        warnings.formatwarning = default
 
 
 def _set_arg(p: argparse.ArgumentParser, help: str) -> None:
@@ -122,7 +143,7 @@ def cmd_sweep(args) -> int:
 def cmd_analyze(args) -> int:
     from mjx_infant.analysis import report
 
-    path = report.analyze(args.run_dir, seconds=args.seconds)
+    path = report.analyze(args.run_dir, seconds=args.seconds, out=args.out)
     print(f"wrote {path} and {path.parent / 'figures'}/*.png")
     return 0
 
@@ -133,6 +154,7 @@ def cmd_study(args) -> int:
     if args.seconds < evaluation.CRAWL_SECONDS:
         raise UsageError(f"--seconds {args.seconds:g}: the crawl criterion needs at least "
                          f"{evaluation.CRAWL_SECONDS:g} s")
+    stopped = study.unfinished(args.sweep_dir, allow=args.allow_unfinished)
     what = "every point's best" if args.no_chains else "every point's best and every chain's"
     print(f"re-simulating {what} for {args.seconds:g} s ...", flush=True)
     rows = evaluation.evaluate(args.sweep_dir, seconds=args.seconds, chains=not args.no_chains,
@@ -140,7 +162,8 @@ def cmd_study(args) -> int:
     print(f"common scores: {evaluation.SCORE_KEYS} rollouts of every point's best at its training length ...",
           flush=True)
     score_rows = evaluation.scores(args.sweep_dir, compare=args.compare, reference=args.reference)
-    path = study.report(args.sweep_dir, rows, reference=args.reference, score_rows=score_rows)
+    path = study.report(args.sweep_dir, rows, reference=args.reference, score_rows=score_rows,
+                        unfinished_points=stopped)
     print(f"wrote {path}, study.json, study_curves.png and study_speeds.png in {path.parent}")
     if args.export:
         print(f"copied {len(study.export(args.sweep_dir, args.export))} files (no checkpoints or metrics.jsonl) to {args.export}")
@@ -249,6 +272,8 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("analyze", help="gait metrics, the paper's figures and report.md for a run folder")
     p.add_argument("run_dir")
     p.add_argument("--seconds", type=float, default=None, help="re-simulation length (default: the run's episode)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="write figures/, gait_metrics.json and report.md to DIR (default: the run folder)")
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("study", help="the common final evaluation of a sweep of arms x seeds: study.md, study.json")
@@ -256,6 +281,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seconds", type=float, default=10.0, help="re-simulation length (default 10 s)")
     p.add_argument("--reference", default="paper", help="the arm the others are tested against (default: paper)")
     p.add_argument("--no-chains", action="store_true", help="re-simulate only each point's best, not every chain's")
+    p.add_argument("--allow-unfinished", action="store_true",
+                   help="study a sweep some of whose points stopped before the end, naming them as unfinished")
     p.add_argument("--compare", action="append", default=[], metavar="PARAMS_JSON",
                    help="also evaluate and score this parameter set under the reference arm's config "
                         "(repeatable), e.g. configs/params/diagonal.json")
@@ -295,7 +322,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         interrupts.install()
         _own_process()
-        return args.func(args)
+        with _one_line_warnings():
+            return args.func(args)
     except (ConfigError, UsageError) as e:
         print(f"mjx-infant: error: {e}", file=sys.stderr)
         return 2

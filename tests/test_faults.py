@@ -23,6 +23,7 @@ from mjx_infant.jobs import develop, fingerprint, hooks, lock, runfolder, sweep
 from mjx_infant.jobs.runfolder import RunFolder
 
 from tiny_runs import ROOT, argv, cmd, job, results, same
+from tiny_runs import run as in_subprocess
 
 
 def _develop(run_dir, cache, *extra):
@@ -235,7 +236,9 @@ def test_a_damaged_metrics_log_resumes_from_a_checkpoint_it_reaches(reference, s
 def test_a_deleted_metrics_log_is_refused_when_no_checkpoint_reaches_it(stopped, capsys):
     (stopped / "metrics.jsonl").unlink()
     assert cli.main(["resume", str(stopped)]) == 2
-    errors = _errors(capsys)
+    out, err = capsys.readouterr()
+    assert "metrics.jsonl is missing: it holds no iteration while the newest checkpoint is at iteration 6" in out
+    errors = [line for line in err.splitlines() if "error" in line]
     assert len(errors) == 1 and "without a gap" in errors[0] and "2, 4, 6" in errors[0]
     assert RunFolder(stopped).checkpoint_steps() == [2, 4, 6]
 
@@ -245,6 +248,54 @@ def test_a_garbage_summary_is_rewritten_on_resume(reference, stopped):
     with pytest.warns(UserWarning, match="summary.json is damaged"):
         assert cli.main(["resume", str(stopped)]) == 0
     same(reference, stopped)
+
+
+def test_the_commands_warnings_are_one_line_each(reference, stopped, cache):
+    """A garbage summary seen from a terminal (a process of its own: in this one pytest records
+    warnings instead of showing them): the command's one-line warning, without Python's file, line
+    number and source line."""
+    (stopped / "summary.json").write_text("{garbage")
+    err = in_subprocess("resume", str(stopped), cache=cache).stderr
+    warned = [line for line in err.splitlines() if "warning" in line.lower()]
+    assert len(warned) == 1 and warned[0].startswith("mjx-infant: warning: "), err[-2000:]
+    assert "summary.json is damaged" in warned[0] and "UserWarning" not in err and "warnings.warn" not in err
+    same(reference, stopped)
+
+
+def test_unreadable_checkpoints_are_one_line_each_with_their_tracebacks_in_the_job_log(reference, stopped,
+                                                                                       monkeypatch, capfd):
+    """Zero-byte manifests: TensorStore's reads of each step end after orbax closed their event loop,
+    which Python prints as unraisable tracebacks, at any moment (issue 43, item 3)."""
+    monkeypatch.setattr(sys, "unraisablehook", sys.__unraisablehook__)  # printed, as outside pytest
+    for step in (2, 4, 6):
+        (stopped / "checkpoints" / str(step) / "state" / "manifest.ocdbt").write_bytes(b"")
+    assert cli.main(["resume", str(stopped)]) == 0
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "Event loop is closed" not in err, err[-3000:]
+    assert [line.split(" in ")[0] for line in err.splitlines() if "is unreadable" in line] == [
+        f"mjx-infant: checkpoint step {s}" for s in (6, 4, 2)]
+    assert (stopped / "job.log").read_text().count("is unreadable; moved it to") == 3
+    same(reference, stopped)
+
+
+def test_a_run_folder_replaced_under_a_stopping_job_gets_nothing(tmp_path, cache, monkeypatch, capsys):
+    """`rm -rf DIR; mkdir DIR` while the job finishes its chunk after a SIGTERM: the job sees its lock
+    gone and writes nothing into the new folder (issue 43, item 4: it wrote its checkpoint and results
+    there, and its advised resume found no run folder)."""
+    run_dir = tmp_path / "run"
+
+    def replaced_then_stop(self):
+        if (run_dir / "metrics.jsonl").is_file() and (run_dir / "metrics.jsonl").read_text():
+            shutil.rmtree(run_dir)
+            run_dir.mkdir()
+            return True
+        return False
+    monkeypatch.setattr(hooks.StopSignal, "requested", replaced_then_stop)
+    assert _develop(run_dir, cache) == 2
+    errors = _errors(capsys)
+    assert len(errors) == 1 and f"{run_dir} was deleted or replaced while this job ran" in errors[0], errors
+    assert "wrote nothing more there" in errors[0]
+    assert run_dir.is_dir() and list(run_dir.iterdir()) == []  # nor removed, as a new run that saved nothing is
 
 
 def test_a_finished_run_without_its_summary_gets_it_back(reference, tmp_path, cache):
@@ -261,8 +312,9 @@ def test_a_finished_run_without_its_summary_gets_it_back(reference, tmp_path, ca
 # --- sweeps ---------------------------------------------------------------------------------------
 
 def _sweep_file(tmp_path, cache, axes) -> Path:
-    tiny = {"anneal.population": 2, "episode.seconds": 0.2, "run.chunk": 2, "run.checkpoint_every": 2,
-            "schedule.ramp": 1, "sim.impl": "c", "run.compile_cache": cache,
+    # no islands: 2 chains cannot split over quick.yaml's four
+    tiny = {"anneal.population": 2, "anneal.islands": [], "episode.seconds": 0.2, "run.chunk": 2,
+            "run.checkpoint_every": 2, "schedule.ramp": 1, "sim.impl": "c", "run.compile_cache": cache,
             **{f"schedule.stages.{s}.iterations": 1 for s in ("tones", "primitive", "efficient", "bipedal")}}
     path = tmp_path / "sweep.yaml"
     path.write_text(json.dumps({"base": str(ROOT / "configs/quick.yaml"), "set": tiny, "axes": axes}))
@@ -283,6 +335,8 @@ def test_a_sweep_holds_every_point_and_survives_a_point_resumed_alone(tmp_path, 
         refused.append((probe.returncode, probe.stderr))
 
     assert sweep.start(path, str(out), overwrite=False, max_iterations=2, after_group=after_group) == 0
+    said = capsys.readouterr().out
+    assert f"stopped at iteration 2 of 4; continue with `mjx-infant resume {out}`" in said  # not "the sweep folder"
     assert RunFolder(point).checkpoint_steps() == []  # the sweep stopped in group 1
     code, err = refused[0]
     assert code == 2 and f"{point} is in use by process {os.getpid()}" in err, err
@@ -306,12 +360,19 @@ def test_a_full_disk_at_a_groups_first_save_does_not_strand_the_sweep(tmp_path, 
     out = tmp_path / "sweep"
     _fail_checkpoint_at(monkeypatch, 0, where="seed-1")
     assert cli.main(["sweep", str(path), "--sweep-dir", str(out)]) == 2
-    assert "could not save checkpoint step 0" in _errors(capsys)[0]
+    errors = _errors(capsys)
+    # the advice that works (issue 43, item 2: it said the same command starts again, which refuses)
+    assert len(errors) == 1 and "could not save checkpoint step 0" in errors[0], errors
+    assert f"nothing of this run was saved yet: `mjx-infant resume {out}` starts it from iteration 0" in errors[0]
+    assert cli.main(["sweep", str(path), "--sweep-dir", str(out)]) == 2  # the same command refuses
+    assert "already exists" in _errors(capsys)[0]
     monkeypatch.undo()
     assert cli.main(["resume", str(out)]) == 0
     assert "no checkpoint step in common (seed-0: 0; seed-1: none)" in capsys.readouterr().out
     for seed in (0, 1):
         assert RunFolder(out / "points" / f"seed-{seed}").finished()
+    assert cli.main(["resume", str(out)]) == 0  # a finished sweep (issue 43, item 8: an IndexError)
+    assert "sweep done: 2 points in 1 group(s)" in capsys.readouterr().out
 
 
 def test_a_sweep_killed_at_random_moments_resumes_bit_for_bit(tmp_path, cache):
@@ -365,3 +426,78 @@ def test_ctrl_c_at_any_moment_is_one_line_and_the_run_resumes(reference, tmp_pat
     if run.exists() and RunFolder(run).checkpoint_steps():
         assert cli.main(["resume", str(run)]) == 0
         same(reference, run)
+
+
+def test_a_landscape_stopped_resumes_and_reports_with_its_own_command(tmp_path, monkeypatch, capsys):
+    """Stopped as by SIGTERM, a landscape names its own command, which resumes it and writes its
+    report; the same command on the finished landscape rewrites the report (issue 43, items 6, 7:
+    "resume the sweep folder", then an IndexError)."""
+    (tmp_path / "base.yaml").write_text("anneal: {population: 2, best_evals: 2}\nepisode: {seconds: 0.2}\n"
+                                        "sim: {impl: c}\nanalysis: {seconds: 1.0, transient: 0.2}\n")
+    out = tmp_path / "ls"
+    args = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--grid", "2", "--ratios", "1",
+            "--iterations", "2", "--keys", "2", "--seconds", "1", "--set", "run.chunk=1"]
+    monkeypatch.setattr(hooks.StopSignal, "requested", lambda self: True)
+    assert cli.main(args) == 128 + signal.SIGTERM
+    said = capsys.readouterr().out
+    again = (f"mjx-infant landscape {tmp_path / 'base.yaml'} --out {out} --grid 2 --ratios 1 --iterations 2 "
+             "--set run.chunk=1")
+    assert f"stopped at iteration 1 of 2; continue with `{again}`" in said and "the sweep folder" not in said, said
+    assert not (out / "landscape.md").exists()
+    monkeypatch.undo()
+    assert cli.main(args) == 0
+    assert "resuming the landscape" in capsys.readouterr().out and (out / "landscape.md").is_file()
+    (out / "landscape.md").unlink()
+    assert cli.main(args) == 0  # finished: the report again
+    assert (out / "landscape.md").is_file()
+
+
+def test_a_study_of_a_sweep_with_an_unfinished_point_is_refused_or_says_so(tmp_path, cache, capsys):
+    """issue 43, item 9: the study took a point stopped at iteration 2 of 4 as final, silently."""
+    path = _sweep_file(tmp_path, cache, {"arm": {"paper": {}}, "anneal.seed": [0, 1]})
+    out = tmp_path / "sweep"
+    assert cli.main(["sweep", str(path), "--sweep-dir", str(out), "--max-iterations", "2"]) == 0
+    capsys.readouterr()
+    study = ["study", str(out), "--seconds", "5", "--no-chains"]
+    assert cli.main(study) == 2
+    errors = _errors(capsys)
+    assert len(errors) == 1 and "arm-paper_seed-0 (iteration 2 of 4), arm-paper_seed-1 (iteration 2 of 4)" \
+        in errors[0] and f"`mjx-infant resume {out}`" in errors[0] and "--allow-unfinished" in errors[0], errors
+    assert not (out / "study.json").exists()
+    assert cli.main([*study, "--allow-unfinished"]) == 0
+    assert (out / "study.md").read_text().startswith("**Unfinished**")
+    assert json.loads((out / "study.json").read_text())["unfinished"] == [
+        "arm-paper_seed-0 (iteration 2 of 4)", "arm-paper_seed-1 (iteration 2 of 4)"]
+
+
+def test_a_population_too_large_is_refused_before_its_state_is_allocated(tmp_path, cache, monkeypatch, capsys):
+    """issue 43, item 10: the state (5 GB at 10^7 chains) was allocated, and its step-0 save copied
+    to the host, before the chunk ran out of memory. 10^8 chains need about 850 GB for a chunk, more
+    than any host running this has; nothing may be allocated, so the state's start fails the test."""
+    def allocates(*args):
+        raise AssertionError("the state was allocated")
+    monkeypatch.setattr(develop, "_start", allocates)
+    run_dir = tmp_path / "run"
+    assert _develop(run_dir, cache, "--set", "anneal.population=100000000") == 2
+    errors = _errors(capsys)
+    assert len(errors) == 1 and "anneal.population=100000000 needs" in errors[0] and "GB are free" in errors[0]
+    assert "lower anneal.population" in errors[0] and not run_dir.exists()
+
+
+def test_analyze_of_an_unwritable_run_folder_is_one_line_and_out_writes_elsewhere(reference, tmp_path, monkeypatch,
+                                                                                 capsys):
+    """issue 43, item 5: a read-only run folder gave a 15-line OSError traceback."""
+    mkdir = Path.mkdir
+
+    def read_only(self, *args, **kwargs):
+        if self.is_relative_to(reference):
+            raise OSError(errno.EROFS, "Read-only file system", str(self))
+        return mkdir(self, *args, **kwargs)
+    monkeypatch.setattr(Path, "mkdir", read_only)
+    assert cli.main(["analyze", str(reference), "--seconds", "1"]) == 2
+    errors = _errors(capsys)
+    assert len(errors) == 1 and f"to {reference} (Read-only file system); pass --out DIR" in errors[0], errors
+    elsewhere = tmp_path / "analysis"
+    assert cli.main(["analyze", str(reference), "--seconds", "1", "--out", str(elsewhere)]) == 0
+    assert (elsewhere / "report.md").is_file() and (elsewhere / "gait_metrics.json").is_file()
+    assert (elsewhere / "figures" / "phases.png").is_file() and not (reference / "report.md").exists()

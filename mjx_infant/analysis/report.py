@@ -11,6 +11,8 @@ from pathlib import Path
 from mjx_infant import experiment
 from mjx_infant.analysis import figures, gait, motion, steps
 from mjx_infant.analysis.results import RunResults, load, resimulate
+from mjx_infant.errors import UsageError
+from mjx_infant.jobs.runfolder import RunFolder
 from mjx_infant.model.body import LIMBS
 from mjx_infant.model.infant import Infant
 
@@ -64,17 +66,23 @@ FIGURES = {
 }
 
 
-def analyze(run_dir: str | Path, seconds: float | None = None) -> Path:
-    """Writes `figures/*.png`, `gait_metrics.json` and `report.md` into the run folder; returns
-    the report's path. `seconds`: the re-simulation's length (default `analysis.seconds`)."""
+def analyze(run_dir: str | Path, seconds: float | None = None, out: str | Path | None = None) -> Path:
+    """Writes `figures/*.png`, `gait_metrics.json` and `report.md` into the run folder (or the
+    folder `out`); returns the report's path. `seconds`: the re-simulation's length (default
+    `analysis.seconds`). A folder that cannot be written is a one-line UsageError."""
     run = load(run_dir)
-    run.folder.figures.mkdir(exist_ok=True)
+    dest = run.folder if out is None else RunFolder(out)
     inf, sims = resimulate(run, seconds=run.config.analysis.seconds if seconds is None else seconds)
     metrics = {name: gait_metrics(terms, traces, inf, run.config) for name, (terms, traces) in sims.items()}
-    for name, (_, draw) in FIGURES.items():
-        draw(run, inf, sims, metrics, run.folder.figures / name)
-    run.folder.gait_metrics_file.write_text(json.dumps(metrics, indent=2) + "\n")
-    return _report(run, sims, metrics)
+    try:
+        dest.figures.mkdir(parents=True, exist_ok=True)
+        for name, (_, draw) in FIGURES.items():
+            draw(run, inf, sims, metrics, dest.figures / name)
+        dest.gait_metrics_file.write_text(json.dumps(metrics, indent=2) + "\n")
+        return _report(run, sims, metrics, dest)
+    except OSError as e:
+        raise UsageError(f"cannot write the figures, gait_metrics.json and report.md to {dest.path} "
+                         f"({e.strerror or e}); pass --out DIR to write them elsewhere") from None
 
 
 def _cell(value, reason) -> str:
@@ -148,7 +156,7 @@ KNEE_ROWS = (("knee_strides", "strides"), ("knee_air_per_swing", "flight / nomin
              ("knee_flights_per_cycle", "flights per cycle"))
 
 
-def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
+def _report(run: RunResults, sims: dict, metrics: dict, dest: RunFolder) -> Path:
     s, a = run.summary, run.config.analysis
     seconds = len(sims["best"][1]["time"]) * (sims["best"][1]["time"][1] - sims["best"][1]["time"][0])
     lines = [f"# Run {run.path.name}", "",
@@ -191,7 +199,7 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
         _scalar("fall_time_s", "fall time [s]", metrics),
         *[(f"{k} (episode term)", f"{sims['best'][0][k]:.4g}", f"{sims['initial'][0][k]:.4g}")
           for k in ("forward", "power", "tracking", "eye_height")]])
-    rel = run.folder.figures.relative_to(run.path)
+    rel = dest.figures.relative_to(dest.path)
 
     def img(name):
         return f"![{FIGURES[name][0]}]({rel}/{name})"
@@ -200,5 +208,5 @@ def _report(run: RunResults, sims: dict, metrics: dict) -> Path:
               img("objective.png"), "", "## Trained against untrained", "", img("roll_phase_portrait.png"), "",
               img("gait_diagram.png"), "", img("hildebrand.png"), "", img("leg_force.png"), "", "Trained:", "", img("snapshots_trained.png"),
               "", "Untrained:", "", img("snapshots_untrained.png"), ""]
-    run.folder.report_file.write_text("\n".join(lines))
-    return run.folder.report_file
+    dest.report_file.write_text("\n".join(lines))
+    return dest.report_file

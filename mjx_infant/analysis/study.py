@@ -26,6 +26,7 @@ from mjx_infant.analysis.evaluation import (CRAWL_DISTANCE, CRAWL_SECONDS, SCORE
                                            reference_config)
 from mjx_infant.analysis.statistics import arm_table
 from mjx_infant.control.rollout import Terms
+from mjx_infant.errors import UsageError
 from mjx_infant.jobs.runfolder import RunFolder, SweepFolder
 from mjx_infant.optim import objective
 
@@ -85,10 +86,28 @@ def contributions(metrics: list[dict], scales: objective.Scales, w: float) -> li
     return table
 
 
-def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", score_rows=()) -> Path:
+def unfinished(sweep_dir: str | Path, allow: bool = False) -> list[str]:
+    """The points that stopped before their schedule's end, as 'name (iteration i of n)'; unless
+    `allow`, any is refused (UsageError): their numbers would enter their arm's as if final. A
+    failed point is a result, and a point without a summary is refused by `evaluation`."""
+    folder = SweepFolder(sweep_dir)
+    out = []
+    for p in points(folder):
+        s = RunFolder(p.run_dir).summary()
+        if s and not s.get("finished") and s.get("status") != "failed":
+            out.append(f"{p.name} (iteration {s.get('iterations_done', '?')} of {s.get('iterations_total', '?')})")
+    if out and not allow:
+        raise UsageError(f"{folder.path}: {len(out)} point(s) stopped before the end of their schedule: "
+                         f"{', '.join(out)}; `mjx-infant resume {folder.path}` finishes them, or pass "
+                         "--allow-unfinished to report them as unfinished")
+    return out
+
+
+def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", score_rows=(),
+           unfinished_points=()) -> Path:
     """Writes `study.json` (every row, the common scores and the tables), `study.md`,
     `study_curves.png`, `study_speeds.png` and `study_hildebrand.png` into the sweep folder; returns the
-    markdown's path."""
+    markdown's path. `unfinished_points` (`unfinished`) are named at the top of both."""
     folder = SweepFolder(sweep_dir)
     ref_cfg = reference_config(folder, reference)
     pts = points(folder)
@@ -103,7 +122,8 @@ def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", sc
     table = arm_table(rows, reference, score_rows)
     dev = development(folder)
     out = folder.path / "study.json"
-    out.write_text(json.dumps({"rows": rows, "scores": list(score_rows), "arms": table, "development": dev,
+    out.write_text(json.dumps({"unfinished": list(unfinished_points),
+                               "rows": rows, "scores": list(score_rows), "arms": table, "development": dev,
                                "contributions": contrib,
                                "final_weights": final._asdict(),
                                "scales": {k: float(v) for k, v in scales._asdict().items()}}, indent=1, default=_json))
@@ -114,7 +134,9 @@ def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", sc
                            folder.path / "study_hildebrand.png", ref_cfg.analysis.phase_tol,
                            "Hildebrand diagram: each seed's final best, per arm (10 s re-simulation)")
     md = folder.path / "study.md"
-    md.write_text(_markdown(table, contrib, final, rows, reference, score_rows, dev))
+    warning = (f"**Unfinished** (stopped before the end of their schedule, reported as they stand): "
+               f"{', '.join(unfinished_points)}.\n\n" if unfinished_points else "")
+    md.write_text(warning + _markdown(table, contrib, final, rows, reference, score_rows, dev))
     return md
 
 

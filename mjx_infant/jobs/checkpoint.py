@@ -80,10 +80,42 @@ class _NativeStderr:
         return text
 
 
+class _LateReads:
+    """After a step fails to restore, TensorStore still finishes its reads on its own threads and
+    reports each to the event loop that orbax has closed by then: asyncio's "Event loop is closed",
+    which Python prints as an unraisable exception, at any moment after the restore. From a
+    restore until its checkpoints close these go to the job's log (`route`); any other unraisable
+    exception goes on to the hook that was there before."""
+
+    log: Path | None = None
+    _previous = None
+
+    @classmethod
+    def route(cls, log: Path | None) -> None:
+        if sys.unraisablehook != cls._hook:  # also after a test harness put its own back
+            cls._previous = sys.unraisablehook
+            sys.unraisablehook = cls._hook
+        cls.log = log
+
+    @classmethod
+    def _hook(cls, u) -> None:
+        frames = traceback.extract_tb(u.exc_traceback)
+        late = isinstance(u.exc_value, RuntimeError) and frames and "asyncio" in Path(frames[-1].filename).parts
+        if late and cls.log is not None and append_log(
+                cls.log, "a read of an unreadable checkpoint step, ended after its restore gave up:\n"
+                + "".join(traceback.format_exception(u.exc_value))):
+            return
+        cls._previous(u)
+
+
 class Checkpoints:
-    def __init__(self, directory: str | Path, broken: str | Path, log: str | Path, keep: int = 3):
+    def __init__(self, directory: str | Path, broken: str | Path, log: str | Path, keep: int = 3,
+                 resume_with: str | None = None):
         """`broken`: where an unreadable step is moved (kept for inspection, never deleted); `log`:
-        the log file that gets the full errors."""
+        the log file that gets the full errors; `resume_with`: the command that continues the job
+        after a failed save, or None for a run that `develop` started, whose folder goes when it
+        saved nothing (then the same command starts it again)."""
+        self.resume_with = resume_with
         self.directory = Path(directory).absolute()
         self.broken = Path(broken).absolute()
         self.log = Path(log).absolute()
@@ -112,8 +144,11 @@ class Checkpoints:
             kept = [s for s in self.steps() if s < step]
         except Exception:  # noqa: BLE001 - the listing itself may fail on a broken disk
             kept = []
-        then = (f"the last saved step is {kept[-1]}: `mjx-infant resume {self.directory.parent}` goes on from it"
-                if kept else "nothing was saved yet: the same command starts the run again from iteration 0")
+        resume = self.resume_with or f"mjx-infant resume {self.directory.parent}"
+        then = (f"the last saved step is {kept[-1]}: `{resume}` goes on from it" if kept
+                else "nothing was saved yet: the same command starts the run again from iteration 0"
+                if self.resume_with is None else f"nothing of this run was saved yet: `{resume}` starts it from "
+                "iteration 0")
         raise UsageError(f"could not save checkpoint step {step} in {self.directory} ({_brief(error)}; details "
                          f"{f'in {self.log}' if logged else 'above'}); {then} once the disk has room and can "
                          "be written") from None
@@ -125,17 +160,27 @@ class Checkpoints:
         """(state, meta) of the newest readable step (or `step`), or None when there is none.
         `template` gives the tree structure, shapes, dtypes and shardings to restore onto."""
         abstract = jax.tree.map(ocp.utils.to_shape_dtype_struct, template)
+        _LateReads.route(self.log)
         for s in ([step] if step is not None else reversed(self.steps())):
-            try:
-                out = self._manager.restore(s, args=ocp.args.Composite(state=ocp.args.StandardRestore(abstract),
-                                                                       meta=ocp.args.JsonRestore()))
+            # a step that cannot be read makes TensorStore's callbacks print tracebacks (asyncio's
+            # "Event loop is closed") as its reads are cancelled: for the job log, as for a save
+            with _captured() as noise:
+                try:
+                    out = self._manager.restore(s, args=ocp.args.Composite(
+                        state=ocp.args.StandardRestore(abstract), meta=ocp.args.JsonRestore()))
+                    error = None
+                except Exception as e:  # noqa: BLE001 - any failure to read means this step is unusable
+                    error = e
+            if error is None:
+                if noise.getvalue():
+                    append_log(self.log, f"while restoring checkpoint step {s} in {self.directory}:\n"
+                               + noise.getvalue())
                 return out.state, dict(out.meta)
-            except Exception as e:  # noqa: BLE001 - any failure to read means this step is unusable
-                aside = self._set_aside(s)
-                append_log(self.log, f"checkpoint step {s} in {self.directory} is unreadable; moved it to {aside}:\n"
-                           + "".join(traceback.format_exception(e)))
-                print(f"mjx-infant: checkpoint step {s} in {self.directory} is unreadable ({_brief(e)}); moved it "
-                      f"to {aside} and trying the previous one (details in {self.log})", file=sys.stderr)
+            aside = self._set_aside(s)
+            append_log(self.log, f"checkpoint step {s} in {self.directory} is unreadable; moved it to {aside}:\n"
+                       + noise.getvalue() + "".join(traceback.format_exception(error)))
+            print(f"mjx-infant: checkpoint step {s} in {self.directory} is unreadable ({_brief(error)}); moved it "
+                  f"to {aside} and trying the previous one (details in {self.log})", file=sys.stderr)
         return None
 
     def discard_after(self, step: int) -> None:
@@ -154,3 +199,5 @@ class Checkpoints:
 
     def close(self) -> None:
         self._manager.close()
+        if _LateReads.log == self.log:
+            _LateReads.route(None)

@@ -65,12 +65,13 @@ def start(config_path, overrides: list[str], run_dir: str | None, overwrite: boo
             _writing(folder, folder.prepare, cfg)
         processes.barrier("prepared")
         try:
-            return _run_group([folder], fresh=True, max_iterations=max_iterations)
+            return _run_group([folder], fresh=True, max_iterations=max_iterations, resume_with=None)
         except BaseException:
             # a run that stopped before it saved any step (out of memory, a population the devices
             # cannot split, a full disk at step 0) leaves nothing worth resuming: the folder it made
-            # goes, so the retry needs no --overwrite. A saved step 0 is a start to resume from.
-            if new and processes.is_primary() and not folder.checkpoint_steps():
+            # goes, so the retry needs no --overwrite. A saved step 0 is a start to resume from, and
+            # a folder made again under the job (its lock gone) is not the job's.
+            if new and processes.is_primary() and not folder.checkpoint_steps() and not lock.replaced(folder.lock_file):
                 shutil.rmtree(folder.path, ignore_errors=True)
             raise
 
@@ -119,9 +120,10 @@ def _metrics_reach(folders: list[RunFolder], ckpts: list[Checkpoints]) -> tuple[
         lines, why = f.metrics_prefix()
         newest = max(c.steps(), default=0)
         if len(lines) < newest and processes.is_primary():
-            tqdm.write(f"mjx-infant: {why or f'{f.metrics_file} ends at row {len(lines)}'}: it holds "
-                       f"iterations 0-{len(lines) - 1} while the newest checkpoint is at iteration {newest}; "
-                       "resuming from a checkpoint it reaches, so the replay writes the rest again")
+            holds = {0: "no iteration", 1: "iteration 0"}.get(len(lines), f"iterations 0-{len(lines) - 1}")
+            tqdm.write(f"mjx-infant: {why or f'{f.metrics_file} ends at row {len(lines)}'}: it holds {holds} "
+                       f"while the newest checkpoint is at iteration {newest}; resuming from a checkpoint it "
+                       "reaches, so the replay writes the rest again")
         reach = len(lines) if reach is None else min(reach, len(lines))
         kept.append(lines)
     return reach, kept
@@ -145,15 +147,16 @@ def _rows(m: dict, space, orders: list, chunk: int) -> list[list[dict]]:
 
 
 def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = None, desc: str = "develop",
-              accept_changes: bool = False) -> int:
+              accept_changes: bool = False, resume_with: str | None = None) -> int:
     """Runs the runs in `run_dirs` (whose configs share an `experiment.static_signature`) as one
     program, vmapped over a leading run axis, until the schedule ends, a signal arrives,
     `max_iterations` more are done (rounded up to whole chunks), or every run has failed
     (`hooks.NonfiniteGuard`). It always stops at a chunk boundary with a checkpoint in every run
     folder; each folder is a complete run, resumable unless it failed. The folders stay locked
     while it runs. A resume (`fresh` False) first checks each folder's fingerprint
-    (`accept_changes`: go on under a changed config or code, recording it). Returns the exit
-    status: 0, 128 + the signal, or 1 when a run failed."""
+    (`accept_changes`: go on under a changed config or code, recording it). `resume_with`: the
+    command that continues the job, said when it stops (default: `mjx-infant resume` of the one
+    folder). Returns the exit status: 0, 128 + the signal, or 1 when a run failed."""
     folders = [RunFolder(d) for d in run_dirs]
     with lock.held([(f.lock_file, f.path) for f in folders]):
         if not fresh and processes.is_primary():
@@ -162,10 +165,14 @@ def run_group(run_dirs: list[Path], fresh: bool, max_iterations: int | None = No
                 if fp is not None:
                     _writing(f, f.record_fingerprint, fp)
         processes.barrier("fingerprints checked")
-        return _run_group(folders, fresh, max_iterations, desc)
+        return _run_group(folders, fresh, max_iterations, desc,
+                          resume_with or f"mjx-infant resume {folders[0].path}")
 
 
-def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None, desc: str = "develop") -> int:
+def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None, desc: str = "develop",
+               resume_with: str | None = None) -> int:
+    """`run_group` within the folders' locks; `resume_with` None: a run that `start` made, removed
+    when it saved nothing (`Checkpoints`)."""
     cfgs = [f.load_config() for f in folders]
     signature = experiment.static_signature(cfgs[0])
     for f, c in zip(folders[1:], cfgs[1:]):
@@ -177,8 +184,8 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
     pop = cfg.anneal.population
     mesh = shard.mesh(pop)
     dev, progs, knobs = _compiled(cfgs, signature, mesh)
-    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, f.log_file, keep=cfg.run.keep_checkpoints)
-             for f in folders]
+    ckpts = [Checkpoints(f.checkpoints, f.broken_checkpoints, f.log_file, keep=cfg.run.keep_checkpoints,
+                         resume_with=resume_with) for f in folders]
     judge = hooks.NonfiniteGuard(cfgs, cfg.run.max_nonfinite_iterations,
                                  cfg.sim.timestep * cfg.episode.control_substeps)
     log = bar = None
@@ -201,7 +208,8 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
                     progs.chunk, state, knobs, total=total, wall=wall,
                     stop_at=total if max_iterations is None else min(total, it + max_iterations),
                     to_rows=lambda m: _rows(m, dev.space, orders, cfg.run.chunk), judge=judge,
-                    hooks=[log, hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
+                    hooks=[hooks.FolderGuard(folders), log,
+                           hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
                     stop_requested=stop.requested)
                 code = 128 + (stop.signal or signal.SIGTERM) if stopped and it < total else 0
     finally:
@@ -218,8 +226,8 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
                 tqdm.write(f"mjx-infant: error: run {f.path} failed at iteration {it}: {why}", file=sys.stderr)
         return code or 1
     if it < total:
-        where = folders[0].path if len(folders) == 1 else "the sweep folder"
-        tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with `mjx-infant resume {where}`")
+        tqdm.write(f"mjx-infant: stopped at iteration {it} of {total}; continue with "
+                   f"`{resume_with or f'mjx-infant resume {folders[0].path}'}`")
     elif len(folders) == 1 and processes.is_primary():
         print(f"done: {total} iterations in {folders[0].summary().get('wall_seconds', wall):.1f} s; "
               f"results in {folders[0].path}")
@@ -244,10 +252,49 @@ def _compiled(cfgs: list[experiment.Config], signature: str, mesh):
     if progs is None:
         with jax.set_mesh(mesh):
             progs = programs.make(dev, knobs, cfgs[0].anneal.population, mesh)
+            progs = progs._replace(chunk=_fitting(progs, knobs, cfgs))
     while len(_COMPILED) >= _KEEP:
         _COMPILED.pop(next(iter(_COMPILED)))  # the least recently used
     _COMPILED[key] = dev, progs
     return dev, progs, knobs
+
+
+def _fitting(progs: programs.Programs, knobs, cfgs: list[experiment.Config]):
+    """The chunk program compiled before anything runs, refused (UsageError) where its buffers
+    cannot fit in the devices' free memory: `init` would otherwise allocate the whole state first
+    and the step-0 save copy it to the host (10.8 GB at anneal.population=10000000 on a CPU) before
+    the chunk ran out of memory. The compiled chunk serves the job's calls (a jitted call would
+    compile it again)."""
+    compiled = progs.chunk.lower(jax.eval_shape(progs.init, knobs), knobs).compile()
+    stats = compiled.memory_analysis()
+    need = (stats.argument_size_in_bytes + stats.output_size_in_bytes + stats.temp_size_in_bytes
+            - stats.alias_size_in_bytes) if stats is not None else 0
+    free = _free_bytes()
+    if processes.any_process(free is not None and need > free):
+        points = f" x {len(cfgs)} points" if len(cfgs) > 1 else ""
+        raise UsageError(f"anneal.population={cfgs[0].anneal.population}{points} needs {need / 1e9:.1f} GB per "
+                         f"device for a chunk's buffers, and {free / 1e9 if free else 0:.1f} GB are free; lower "
+                         "anneal.population, episode.seconds, run.chunk or the points per sweep group")
+    return compiled
+
+
+def _free_bytes() -> int | None:
+    """The least free memory of this process's devices: an accelerator's own, or the host's share
+    for CPU devices (which share it); None where it cannot be told."""
+    devices = jax.local_devices()
+    free = []
+    for d in devices:
+        stats = d.memory_stats()
+        if stats and "bytes_limit" in stats:
+            free.append(stats["bytes_limit"] - stats.get("bytes_in_use", 0))
+    if free:
+        return min(free)
+    try:
+        with open("/proc/meminfo") as f:
+            available = next(int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:"))
+    except (OSError, StopIteration, ValueError):
+        return None
+    return available // len(devices)
 
 
 def _start(folders: list[RunFolder], ckpts: list[Checkpoints], progs: programs.Programs, knobs, fresh: bool):

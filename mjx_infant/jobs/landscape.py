@@ -17,13 +17,14 @@ The landscape folder:
     landscape.json   the plan: grid, ratios, iterations, start, cells (name, x, y, gait)
     sweep.yaml       the sweep file it runs (one point per cell x ratio)
     starts/          each cell's start parameters: the start's gains, the cell's phases
-    sweep/           the sweep folder (`mjx-infant resume` works on it)
+    sweep/           the sweep folder (`mjx-infant resume` works on it; the landscape's own command
+                     resumes it and then writes the report)
     landscape.md, landscape_scores.json, landscape.png   `analysis.landscape.report`'s output
 """
 from __future__ import annotations
 
 import json
-import math
+import shlex
 from fractions import Fraction
 from pathlib import Path
 
@@ -31,24 +32,17 @@ import jax.numpy as jnp
 import yaml
 
 from mjx_infant import experiment
+from mjx_infant.control import patterns
 from mjx_infant.control.params import DEV_GROUPS
+from mjx_infant.control.patterns import footfalls, gamma
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import sweep
 
-# (x, y) = (RA - LA, RL - LA) footfall lags in cycles; LL = x + y
-GAITS = {"in phase (pronk)": (0.0, 0.0), "bound": (0.0, 0.5), "pace": (0.5, 0.5), "trot": (0.5, 0.0),
-         "lateral-sequence walk": (0.5, 0.25), "diagonal-sequence walk": (0.5, 0.75)}
+# the primary gaits' (x, y) = (RA - LA, RL - LA) footfall lags (control/patterns.py), by their names in the report
+GAITS = {label: patterns.GAITS[key] for label, key in (
+    ("in phase (pronk)", "pronk"), ("bound", "bound"), ("pace", "pace"), ("trot", "trot"),
+    ("lateral-sequence walk", "ls_walk"), ("diagonal-sequence walk", "ds_walk"))}
 STAGE = "efficient"  # the stage whose weights the search and the score use (alpha / w of the paper's last crawl)
-
-
-def footfalls(x: float, y: float) -> tuple[float, float, float, float]:
-    """LA, RA, LL, RL footfall phases [cycles] of the pattern (x, y)."""
-    return 0.0, x % 1.0, (x + y) % 1.0, y % 1.0
-
-
-def gamma(x: float, y: float) -> list[float]:
-    """gamma_i = -2 pi f_i (mod 2 pi), LIMBS order."""
-    return [(-2 * math.pi * f) % (2 * math.pi) for f in footfalls(x, y)]
 
 
 def cell_name(i: int, j: int) -> str:
@@ -95,7 +89,9 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
     chunk = max(d for d in range(1, cfg.run.chunk + 1) if iterations % d == 0)  # the schedule's total is its multiple
     spec = {
         "base": str(Path(config_path).resolve()),
+        # each cell's own phases, and one population searching its gains (no islands re-seeding the phases)
         "set": {"schedule.order": [STAGE], "schedule.ramp": 0, "anneal.jump": 0.0, "anneal.random_start": [],
+                "anneal.islands": [], "anneal.untrained": "given",
                 f"schedule.stages.{STAGE}.iterations": iterations, f"schedule.stages.{STAGE}.groups": gains,
                 f"schedule.stages.{STAGE}.eye": 0.0, "run.chunk": chunk,
                 "run.checkpoint_every": chunk * max(1, cfg.run.checkpoint_every // chunk)},
@@ -129,6 +125,10 @@ def run(config_path: str, out: str | Path, grid: int, ratios: list[float], itera
     """Plans and runs the landscape's sweep, or resumes it where `out` holds one."""
     out = Path(out)
     sweep_dir = out / "sweep"
+    # the same command resumes the landscape and then writes its report (a resumed sweep alone does not)
+    again = shlex.join(["mjx-infant", "landscape", str(config_path), "--out", str(out), "--grid", str(grid),
+                        "--ratios", *(f"{r:g}" for r in ratios), "--iterations", str(iterations),
+                        *(["--start", start] if start else []), *(a for o in overrides for a in ("--set", o))])
     if (sweep_dir / "sweep.json").is_file():
         had = read_plan(out)
         asked = {"grid": grid, "ratios": ratios, "iterations": iterations, "start": start or "",
@@ -139,6 +139,6 @@ def run(config_path: str, out: str | Path, grid: int, ratios: list[float], itera
                              + ", ".join(f"{k} {a} (asked {b})" for k, (a, b) in differ.items())
                              + "; give the same settings to resume it, or another folder")
         print(f"resuming the landscape in {out}")
-        return sweep.resume(sweep_dir, after_group=after_group)
+        return sweep.resume(sweep_dir, after_group=after_group, resume_with=again)
     path = plan(config_path, out, grid, ratios, iterations, start, overrides)
-    return sweep.start(path, str(sweep_dir), overwrite=False, after_group=after_group)
+    return sweep.start(path, str(sweep_dir), overwrite=False, after_group=after_group, resume_with=again)

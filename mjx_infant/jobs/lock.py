@@ -4,7 +4,9 @@ The lock is a small JSON file (host, process id, start time, command) created at
 (O_CREAT | O_EXCL), so of two jobs started together exactly one gets it. A lock whose process is
 gone (same host, no such pid) is stale: it is cleared and taken. A lock from another host cannot
 be checked from here and is left to the user. With several processes (jax.distributed) only the
-primary takes the lock; the others learn whether it got it.
+primary takes the lock; the others learn whether it got it. The lock file this process created is
+remembered by its device and inode, so a job can tell that its folder was deleted or replaced
+under it (`replaced`).
 """
 from __future__ import annotations
 
@@ -22,6 +24,9 @@ from mjx_infant.jobs import processes
 # A lock file still empty this long after its creation was left by a process killed between
 # creating and writing it.
 _EMPTY_GRACE_S = 10.0
+
+# (st_dev, st_ino) of each lock file this process holds, by its absolute path
+_taken: dict[str, tuple[int, int]] = {}
 
 
 def _alive(pid) -> bool:
@@ -85,6 +90,8 @@ def acquire(path: Path, folder: Path) -> bool:
                                  f"or if that job is gone, delete {path}") from None
             with os.fdopen(fd, "w") as f:
                 f.write(json.dumps(me) + "\n")
+                st = os.fstat(f.fileno())
+            _taken[str(path.absolute())] = (st.st_dev, st.st_ino)
             return True
     except OSError as e:
         raise UsageError(f"cannot write to {folder}: {e.strerror or e}") from None
@@ -93,8 +100,24 @@ def acquire(path: Path, folder: Path) -> bool:
 
 def release(path: Path) -> None:
     """Removes the lock if this process holds it."""
-    if _mine(_holder(path)):
+    identity = _taken.pop(str(path.absolute()), None)
+    if _mine(_holder(path)) and not _differs(path, identity):
         path.unlink(missing_ok=True)
+
+
+def _differs(path: Path, identity: tuple[int, int] | None) -> bool:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return True
+    return identity is not None and (st.st_dev, st.st_ino) != identity
+
+
+def replaced(path: Path) -> bool:
+    """Whether the lock file this process took at `path` is gone or is another file: its folder was
+    deleted (or moved) and perhaps made again. False for a lock this process did not take."""
+    identity = _taken.get(str(path.absolute()))
+    return identity is not None and _differs(path, identity)
 
 
 @contextlib.contextmanager

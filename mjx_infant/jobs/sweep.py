@@ -147,9 +147,11 @@ def plan_text(points: list[SweepPoint], cfgs: list) -> str:
 
 def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] = (),
           max_iterations: int | None = None, plan_only: bool = False,
-          after_group: Callable[[Path], object] | None = None) -> int:
+          after_group: Callable[[Path], object] | None = None, resume_with: str | None = None) -> int:
     """Runs a sweep file's points group by group; `after_group(sweep_dir)` runs on the primary
-    process after each group (the CLI writes the summary table and figure there)."""
+    process after each group (the CLI writes the summary table and figure there). `resume_with`:
+    the command that continues the sweep, said when it stops (default: `mjx-infant resume` of the
+    sweep folder)."""
     base, common, points, spec = read(sweep_path)
     cfgs = configs(base, common, points, list(extra))
     if plan_only:
@@ -167,7 +169,8 @@ def start(sweep_path, sweep_dir: str | None, overwrite: bool, extra: list[str] =
             print(plan_text(points, cfgs))
         processes.barrier("sweep prepared")
         with lock.held(_point_locks(folder, [p.name for p in points])):  # after _prepare, which clears points/
-            return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group)
+            return _run(folder, fresh=True, max_iterations=max_iterations, after_group=after_group,
+                        resume_with=resume_with)
 
 
 def _point_locks(folder: SweepFolder, names: list[str]) -> list:
@@ -188,12 +191,12 @@ def _prepare(folder: SweepFolder, base: Path, points: list[SweepPoint], cfgs: li
 
 
 def resume(sweep_dir, max_iterations: int | None = None, after_group: Callable[[Path], object] | None = None,
-           accept_changes: bool = False) -> int:
+           accept_changes: bool = False, resume_with: str | None = None) -> int:
     folder = SweepFolder(sweep_dir)
     with lock.held([(folder.lock_file, folder.path)]):
         with lock.held(_point_locks(folder, [p["name"] for p in folder.index()["points"]])):
             return _run(folder, fresh=False, max_iterations=max_iterations, after_group=after_group,
-                        accept_changes=accept_changes)
+                        accept_changes=accept_changes, resume_with=resume_with)
 
 
 def _batches(runs: list) -> list[list]:
@@ -211,8 +214,9 @@ def _batches(runs: list) -> list[list]:
 
 
 def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_group,
-         accept_changes: bool = False) -> int:
+         accept_changes: bool = False, resume_with: str | None = None) -> int:
     index = folder.index()["points"]
+    resume_with = resume_with or f"mjx-infant resume {folder.path}"
     n_groups = 1 + max(p["group"] for p in index)
 
     def summarise(g):
@@ -225,13 +229,15 @@ def _run(folder: SweepFolder, fresh: bool, max_iterations: int | None, after_gro
 
     for g in range(n_groups):
         runs = [r for r in (folder.run_folder(p) for p in index if p["group"] == g) if not settled(r)]
-        for batch in ([runs] if fresh or not runs else _batches(runs)):
+        if not runs:  # a group that a sweep job before this one finished
+            continue
+        for batch in ([runs] if fresh else _batches(runs)):
             code = develop.run_group([r.path for r in batch], fresh=fresh, max_iterations=max_iterations,
                                      desc=f"group {g + 1}/{n_groups} ({len(batch)} points)",
-                                     accept_changes=accept_changes)
+                                     accept_changes=accept_changes, resume_with=resume_with)
             summarise(g)
             if code > 1 or not all(settled(r) for r in batch):
-                print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `mjx-infant resume {folder.path}`")
+                print(f"sweep stopped in group {g + 1} of {n_groups}; continue with `{resume_with}`")
                 return code
     summarise(n_groups)
     failed = [p["name"] for p in index if folder.run_folder(p).failed()]
