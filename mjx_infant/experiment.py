@@ -124,7 +124,7 @@ def space(cfg: Config) -> Space:
 # key names itself and everything under it. Configs that agree on every other key
 # (`static_signature`) share one program.
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.final_cooling",
-           "anneal.ess", "anneal.untrained_gains", "anneal.untrained_fall_s", "anneal.sweeps", "anneal.t_min",
+           "anneal.ess", "anneal.untrained", "anneal.untrained_gains", "anneal.untrained_fall_s", "anneal.sweeps", "anneal.t_min",
            "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_fall_min", "anneal.sigma_max", "anneal.target_accept",
            "anneal.max_fall", "anneal.adapt_rate", "anneal.phase_step", "anneal.twist_step", "anneal.jump",
            "anneal.selection", "anneal.restart_rate", "anneal.initial", "anneal.init_spread", "anneal.random_start",
@@ -141,6 +141,7 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
                         w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective), control=controller(cfg),
                         schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
                         init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)),
+                        untrained_random=jnp.bool_(a.untrained == "random"),
                         untrained_gains=jnp.float32(a.untrained_gains), untrained_fall_s=jnp.float32(a.untrained_fall_s))
 
 

@@ -115,6 +115,7 @@ class DevelopKnobs(NamedTuple):
     x0: jax.Array  # (n,) unit-space start point
     init_spread: jax.Array
     random_start: jax.Array  # (n,) 1 where each chain's start is uniform over the box (anneal.random_start)
+    untrained_random: jax.Array  # () bool: anneal.untrained is random
     untrained_gains: jax.Array
     untrained_fall_s: jax.Array
 
@@ -164,8 +165,7 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
 def spread(a: AnnealConfig) -> bool:
     """Whether the members start at points of their own (each evaluated), not all at one: a
     program's structure (`experiment.static_signature`)."""
-    return MODES[a.mode].has_current and (a.init_spread > 0 or bool(a.random_start) or bool(a.islands)
-                                          or a.untrained == "random")
+    return MODES[a.mode].has_current and (a.init_spread > 0 or bool(a.random_start) or bool(a.islands))
 
 
 def _groups(sp: Space) -> dict[str, np.ndarray]:
@@ -198,7 +198,6 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     # without current points (an ES samples afresh) there is nothing to re-evaluate and no start to spread
     paired = strategy.has_current and a.noise == "paired"
     spread_out = spread(a)
-    random_untrained = a.untrained == "random"
     run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
     # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
@@ -253,7 +252,9 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     def init(kn: DevelopKnobs):
         k_start, k_sa, k_eval = jax.random.split(kn.key, 3)
         point = schedule.lookup(kn.schedule, 0)
-        x0 = untrained(jax.random.fold_in(k_start, 2), point, kn) if random_untrained else kn.x0
+        # a number, not a program's structure, so that a study's arms from either start run as one program
+        x0 = jax.lax.cond(kn.untrained_random, lambda: untrained(jax.random.fold_in(k_start, 2), point, kn),
+                          lambda: kn.x0)
         # the start point on 2K keys: the race's batch size, so no third batch size to compile
         start_a, start_b = race_round(x0, x0, k_eval, 0, point, kn)
         start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
