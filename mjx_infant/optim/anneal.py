@@ -242,9 +242,13 @@ class Annealer(Strategy):
         local = jax.vmap(pick_fn)(keys, *(self.grouped(a) for a in arrays))
         return self.ungrouped(local + (jnp.arange(self.islands) * m)[:, None])
 
+    def _each(self, per_island: jax.Array) -> jax.Array:
+        """(P,) each member's entry of an (islands,) array."""
+        return jnp.repeat(per_island, self.pop_size // self.islands)
+
     def _island_mean(self, a: jax.Array) -> jax.Array:
         """(P,) each member's island's mean of `a`."""
-        return self.ungrouped(jnp.broadcast_to(jnp.mean(self.grouped(a), axis=1, keepdims=True), self.grouped(a).shape))
+        return self._each(jnp.mean(self.grouped(a), axis=1))
 
     def _migrate(self, down: jax.Array, f: jax.Array) -> jax.Array:
         """(P,) the member whose state each member takes at a stage's start: an island whose every
@@ -417,10 +421,8 @@ class Annealer(Strategy):
         or further, to where its resampling weights keep `params.ess` of their effective sample
         size (its hottest member sets the rise of 1/T, so a ladder keeps its ratios), but never
         below `floor` times the stage's start temperature nor below t_min."""
-        shape = self.grouped(f).shape
-        t_top = self.ungrouped(jnp.broadcast_to(jnp.max(self.grouped(state.temperature), axis=1, keepdims=True), shape))
-        rise = self.ungrouped(jnp.broadcast_to(jax.vmap(lambda fi: ess_cooling(fi, params.ess))(self.grouped(f))[:, None],
-                                               shape))
+        t_top = self._each(jnp.max(self.grouped(state.temperature), axis=1))
+        rise = self._each(jax.vmap(lambda fi: ess_cooling(fi, params.ess))(self.grouped(f)))
         ess = 1.0 / (1.0 + rise * t_top)  # T_top / (1 / (1 / T_top + rise))
         factor = jnp.where(params.ess > 0, jnp.minimum(params.cooling, ess), params.cooling)
         t = state.temperature * factor
