@@ -174,12 +174,14 @@ def cmd_landscape(args) -> int:
     from mjx_infant.analysis import landscape as report, sweep_summary
     from mjx_infant.jobs import landscape
 
+    shape = landscape.layout(args.grid, args.line)
     if not args.report_only:
-        code = landscape.run(args.config, args.out, args.grid, args.ratios, args.iterations, args.start,
-                             args.overrides, after_group=sweep_summary.write)
+        code = landscape.run(args.config, args.out, shape, args.ratios, args.iterations, args.start,
+                             args.overrides, args.searches, after_group=sweep_summary.write)
         if code:
             return code
-    print(f"scoring every cell ({args.keys} rollouts each) and watching its contacts for {args.seconds:g} s ...",
+    print(f"scoring every point's final and half-budget bests ({args.keys} rollouts each) and watching its contacts "
+          f"for {args.seconds:g} s ...",
           flush=True)
     path = report.report(args.out, keys=args.keys, seconds=args.seconds)
     print(f"wrote {path}, landscape_scores.json and landscape.png in {path.parent}")
@@ -294,7 +296,11 @@ def main(argv: list[str] | None = None) -> int:
                                          "with what its contacts do")
     p.add_argument("config", help="the base config, e.g. configs/study/base.yaml")
     p.add_argument("--out", required=True, help="the landscape folder (an existing one resumes)")
-    p.add_argument("--grid", type=int, default=8, help="steps per cycle of each relative phase (default 8)")
+    p.add_argument("--grid", type=int, default=None, help="the 2-D grid, in steps per cycle of each relative phase "
+                                                          "(default 8, unless --line)")
+    p.add_argument("--line", type=int, default=None, help="instead of the grid: the symmetrical-gait line in 1/LINE-"
+                                                          "cycle steps of D, plus the pronk and the bound (e.g. 16)")
+    p.add_argument("--searches", type=int, default=1, help="independent gains searches per cell (seeds; default 1)")
     p.add_argument("--ratios", type=float, nargs="+", default=[0.5, 1.0, 2.0],
                    help="progress:power ratios relative to the config's calibrated scales (default 0.5 1 2)")
     p.add_argument("--iterations", type=int, default=30, help="search iterations per cell (default 30)")

@@ -1,6 +1,7 @@
 """The phase landscape: its patterns are the gaits they are named after, gamma turns the way the
-docs say, the mirror is the left-right swap, and a tiny landscape runs, reports and refuses to
-resume under other settings."""
+docs say, the mirror is the left-right swap, the line's cells command their D, the report pools
+searches and ranks them at both budgets, the "follows the command" rule, and a tiny landscape (grid
+and line) runs, reports and refuses to resume under other settings."""
 import json
 import math
 
@@ -10,9 +11,10 @@ import numpy as np
 import pytest
 
 from mjx_infant import cli, config
+from mjx_infant.analysis import landscape as report
 from mjx_infant.analysis import phases
 from mjx_infant.experiment import AnalysisConfig
-from mjx_infant.control import cpg
+from mjx_infant.control import cpg, patterns
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import landscape
 from mjx_infant.jobs.runfolder import SweepFolder
@@ -78,7 +80,7 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
     args = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--grid", "2", "--ratios", "1", "3",
             "--iterations", "2", "--keys", "2", "--seconds", "1", "--set", "anneal.best_evals=3"]
     assert cli.main(args) == 0
-    rows = json.loads((out / "landscape_scores.json").read_text())
+    rows = json.loads((out / "landscape_scores.json").read_text())["points"]
     assert sorted((r["cell"], r["ratio"]) for r in rows) == sorted(
         (f"ra{i}-rl{j}", r) for i in (0, 1) for j in (0, 1) for r in ("r1", "r3"))
     for r in rows:
@@ -103,3 +105,127 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
              "--iterations", "2", "--set", "anneal.best_evals=3"]
     assert cli.main(other) == 2
     assert "grid 2 (asked 4)" in capsys.readouterr().err
+
+
+def test_line_cells_command_their_diagonality():
+    cs = landscape.line_cells(4)
+    assert [c["name"] for c in cs] == ["d0", "d25", "d50", "d75", "pronk", "bound"]
+    assert [c["d"] for c in cs] == [0.0, 25.0, 50.0, 75.0, None, None]
+    assert [c["gait"] for c in cs] == ["pace", "lateral-sequence walk", "trot", "diagonal-sequence walk",
+                                       "in phase (pronk)", "bound"]
+    # LA, RA, LL, RL footfalls: the LS singlefoot lands LA, RL, RA, LL a quarter cycle apart
+    assert landscape.footfalls(cs[1]["x"], cs[1]["y"]) == (0.0, 0.5, 0.75, 0.25)
+    assert landscape.footfalls(cs[4]["x"], cs[4]["y"]) == (0.0, 0.0, 0.0, 0.0)
+    assert landscape.footfalls(cs[5]["x"], cs[5]["y"]) == (0.0, 0.0, 0.5, 0.5)
+    tol = AnalysisConfig().phase_tol
+    for c, d in zip(cs, [0.0, 25.0, 50.0, 75.0, 0.0, 50.0]):
+        ph = phase_matrix(landscape.footfalls(c["x"], c["y"]))
+        assert landscape.commanded_d(c["x"], c["y"]) == pytest.approx(d)
+        assert 100 * ph[2, 0] == pytest.approx(d)  # Hildebrand's D: the left arm after the left leg
+        assert phases.gait_name(ph, tol) == NAMES[c["gait"]]
+    assert [c["d"] for c in landscape.line_cells(16)][:3] == [0.0, 6.25, 12.5]
+    with pytest.raises(UsageError, match="--line 3"):
+        landscape.line_cells(3)
+    with pytest.raises(UsageError, match="--grid 8 and --line 16"):
+        landscape.layout(8, 16)
+    assert landscape.layout(None, None) == {"grid": 8, "line": None}
+    assert landscape.layout(None, 16) == {"grid": None, "line": 16}
+
+
+def _contacts(per=(1.0, 1.0, 1.0, 1.0), cv=0.05, d=50.0, gait="trot"):
+    return {"touchdowns_per_cycle": list(per), "stride_cv_max": cv, "diagonality_percent": d, "gait": gait}
+
+
+@pytest.mark.parametrize("c, d_commanded, expected", [
+    (_contacts(), 50.0, True),
+    (_contacts(per=(1.15, 0.85, 1.0, 1.0)), 50.0, True),  # the bounds are within
+    (_contacts(per=(1.0, 1.0, 1.5, 1.0)), 50.0, False),  # a leg lands 1.5 times a cycle
+    (_contacts(per=(1.0, 1.0, None, 1.0)), 50.0, False),  # a limb without strides
+    (_contacts(cv=0.1), 50.0, False),  # CV must be below 0.1
+    (_contacts(cv=None), 50.0, False),
+    (_contacts(d=56.25), 50.0, True),  # 1/16 cycle off
+    (_contacts(d=57.0), 50.0, False),
+    (_contacts(d=97.0), 0.0, True),  # D wraps: 97 % is 3 % from 0
+    (_contacts(d=None), 25.0, False),
+    (_contacts(gait="fell"), 50.0, False),
+])
+def test_follows_the_command(c, d_commanded, expected):
+    assert report.follows(c, d_commanded) is expected
+
+
+def _row(cell, search, score, half, ratio="r1", follows=True, d=None):
+    x, y = patterns.lags(cell)
+    return {"cell": cell, "search": search, "ratio": ratio, "score": score, "score_half": half, "x": x,
+            "named": None, "d_commanded": landscape.commanded_d(x, y), "follows": follows,
+            "diagonality_percent": d, "hildebrand": "trot" if follows else "irregular"}
+
+
+def test_summarise_pools_searches_and_ranks_both_budgets():
+    table = {  # cell: (full-budget scores, half-budget scores) of three searches
+        "d0": ([-3.0, -3.0, -3.0], [-2.0, -2.0, -2.0]),
+        "d25": ([-5.0, -5.2, -4.8], [-4.0, -4.2, -4.4]),
+        "d50": ([-4.9, -4.8, -5.0], [-4.5, -4.6, -4.4]),
+        "pronk": ([-4.0, -4.2, -3.8], [-4.3, -4.3, -4.3]),
+    }
+    rows = [_row(cell, f"s{k}", full[k], half[k], follows=(cell != "d25" or k == 0), d=20.0 + k)
+            for cell, (full, half) in table.items() for k in range(3)]
+    # a second ratio without half-budget scores, where the pronk wins and the trot is beyond the peak's SD
+    rows += [_row(c, f"s{k}", v[k], None, ratio="r2") for c, v in
+             {"d25": [-5.0, -5.2, -4.8], "d50": [-4.0, -4.1, -3.9], "pronk": [-6.0, -6.0, -6.0]}.items() for k in range(3)]
+    s = report.summarise(rows)
+    r1 = s["r1"]
+    cells = {c["cell"]: c for c in r1["cells"]}
+    assert cells["d25"]["mean"] == pytest.approx(-5.0) and cells["d25"]["sd"] == pytest.approx(0.2)
+    assert cells["d50"]["mean"] == pytest.approx(-4.9) and cells["d50"]["sd"] == pytest.approx(0.1)
+    assert cells["d0"]["sd"] == 0.0 and cells["pronk"]["mean_half"] == pytest.approx(-4.3)
+    assert cells["d25"]["follows"] == pytest.approx(1 / 3) and cells["d25"]["contacts_d"] == [20.0, 21.0, 22.0]
+    assert r1["ranking"] == ["d25", "d50", "pronk", "d0"]
+    assert r1["ranking_half"] == ["d50", "pronk", "d25", "d0"] and r1["top_same"] is False
+    peak = r1["peak"]
+    assert (peak["cell"], peak["d_commanded"], peak["contacts_d"]) == ("d25", 25.0, [20.0, 21.0, 22.0])
+    assert peak["trot_gap"] == pytest.approx(0.1) and peak["trot_within_sd"] is True
+    md = "\n".join(report._summary_section(r1, "r1", 20))
+    assert "peak at D = 25 %" in md and "within the peak's between-search SD" in md
+    assert "**The peak cell's searches step irregularly: 2 of 3 do not follow the command**" in md
+    assert "not in the same order" in md
+    r2 = s["r2"]
+    assert r2["winner"] == "pronk" and r2["peak"]["cell"] == "d25"
+    assert r2["ranking_half"] is None and r2["top_same"] is None
+    assert r2["peak"]["trot_gap"] == pytest.approx(1.0) and r2["peak"]["trot_within_sd"] is False
+    md = "\n".join(report._summary_section(r2, "r2", 20))
+    assert "off the symmetrical line" in md and "beyond the peak's between-search SD" in md
+    # one search: no SD, so no verdict
+    one = report.summarise([_row("d25", "s0", -5.0, -4.0), _row("d50", "s0", -4.0, -3.0)])["r1"]
+    assert one["cells"][0]["sd"] is None and one["peak"]["trot_within_sd"] is None
+
+
+def test_tiny_line_landscape_searches_in_one_program(tmp_path):
+    (tmp_path / "base.yaml").write_text("anneal: {population: 2, best_evals: 2, seed: 5}\nepisode: {seconds: 0.3}\n"
+                                        "analysis: {seconds: 2.0, transient: 0.5}\n")
+    out = tmp_path / "line"
+    args = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--line", "2", "--searches", "2",
+            "--ratios", "1", "--iterations", "2", "--keys", "2", "--seconds", "1"]
+    with pytest.raises(UsageError, match="--searches 2 needs --line"):
+        landscape.plan(str(tmp_path / "base.yaml"), tmp_path / "grid", landscape.layout(2, None), [1.0], 2, "",
+                       searches=2)
+    assert cli.main(args) == 0
+    index = json.loads((out / "sweep" / "sweep.json").read_text())["points"]
+    assert sorted((p["labels"]["cell"], p["labels"]["search"]) for p in index) == sorted(
+        (c, s) for c in ("d0", "d50", "pronk", "bound") for s in ("s0", "s1"))
+    assert {p["group"] for p in index} == {0}  # one program
+    sweep = SweepFolder(out / "sweep")
+    seeds = {}
+    for e in index:
+        seeds.setdefault(e["labels"]["cell"], []).append(sweep.run_folder(e).load_config().anneal.seed)
+    assert all(sorted(v) == [5, 6] for v in seeds.values())
+    scores = json.loads((out / "landscape_scores.json").read_text())
+    assert len(scores["points"]) == 8
+    for r in scores["points"]:
+        assert math.isfinite(r["score"]) and math.isfinite(r["score_half"])
+    d50 = next(c for c in scores["summary"]["r1"]["cells"] if c["cell"] == "d50")
+    pts = [r["score"] for r in scores["points"] if r["cell"] == "d50"]
+    assert d50["mean"] == pytest.approx(np.mean(pts)) and d50["sd"] == pytest.approx(np.std(pts, ddof=1))
+    assert d50["d_commanded"] == 50.0 and d50["named"] == "trot"
+    md = (out / "landscape.md").read_text()
+    assert "--line 2 --searches 2" in md and "At half budget" in md
+    assert (out / "landscape.png").is_file() and (out / "landscape_hildebrand.png").is_file()

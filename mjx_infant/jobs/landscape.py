@@ -1,12 +1,15 @@
-"""The phase landscape as a sweep: every phase pattern of a grid gets its own gains-only search of
-equal budget, at each of several progress:power ratios, all in one vmapped program.
+"""The phase landscape as a sweep: every phase pattern of a grid, or of the symmetrical-gait line,
+gets its own gains-only searches of equal budget, at each of several progress:power ratios, all in
+one vmapped program.
 
 A pattern is the footfall of each limb as a fraction of the cycle after the left arm's. The grid
 runs over x = RA - LA and y = RL - LA in steps of 1/grid, with the left leg the mirror image of
 the right arm, LL = x + y (the left leg lags the right arm as the right leg lags the left arm).
 Every primary gait is such a pattern (`GAITS`). Swapping left and right maps (x, y) to (-x, y), and
 the body is left-right symmetric, so only x in [0, 1/2] is searched; the report fills the rest by
-the mirror.
+the mirror. The line (`--line N`) is the symmetrical gaits x = 1/2 in 1/N-cycle steps of
+Hildebrand's D (`patterns.lags`' `d<D>`: y = 1/2 - D/100), its own mirror image, plus the pronk and
+the bound. `--searches K` gives each cell K independent searches (an axis over `anneal.seed`).
 
 Phases and footfalls: phi_i = phi_pace + gamma_i and a limb touches down at phi_i = 0, so a
 footfall at phase f of the pacemaker's cycle needs gamma_i = -2 pi f (a larger gamma lands
@@ -14,12 +17,14 @@ earlier).
 
 The landscape folder:
 
-    landscape.json   the plan: grid, ratios, iterations, start, cells (name, x, y, gait)
-    sweep.yaml       the sweep file it runs (one point per cell x ratio)
+    landscape.json   the plan: grid or line, searches, ratios, iterations, start, cells (name, x, y,
+                     gait; i, j on the grid, d on the line)
+    sweep.yaml       the sweep file it runs (one point per cell x search x ratio)
     starts/          each cell's start parameters: the start's gains, the cell's phases
     sweep/           the sweep folder (`mjx-infant resume` works on it; the landscape's own command
                      resumes it and then writes the report)
-    landscape.md, landscape_scores.json, landscape.png   `analysis.landscape.report`'s output
+    landscape.md, landscape_scores.json, landscape.png, landscape_hildebrand.png
+                     `analysis.landscape.report`'s output
 """
 from __future__ import annotations
 
@@ -49,14 +54,44 @@ def cell_name(i: int, j: int) -> str:
     return f"ra{i}-rl{j}"
 
 
+def _named(x: float, y: float) -> str | None:
+    """The report's name of the primary gait at (x, y), if it is one."""
+    exact = lambda v: Fraction(v).limit_denominator(64)  # noqa: E731
+    return next((n for n, (gx, gy) in GAITS.items() if (exact(gx), exact(gy)) == (exact(x), exact(y))), None)
+
+
 def cells(grid: int) -> list[dict]:
     """The searched cells: x = i / grid for i in 0..grid/2, y = j / grid for j in 0..grid-1."""
     if grid < 2 or grid % 2:
         raise UsageError(f"--grid {grid}: an even number of steps per cycle, at least 2")
-    named = {(Fraction(x).limit_denominator(64), Fraction(y).limit_denominator(64)): n for n, (x, y) in GAITS.items()}
-    return [{"name": cell_name(i, j), "i": i, "j": j, "x": i / grid, "y": j / grid,
-             "gait": named.get((Fraction(i, grid), Fraction(j, grid)))}
+    return [{"name": cell_name(i, j), "i": i, "j": j, "x": i / grid, "y": j / grid, "gait": _named(i / grid, j / grid)}
             for i in range(grid // 2 + 1) for j in range(grid)]
+
+
+def line_cells(line: int) -> list[dict]:
+    """The symmetrical-gait line: cells d<D> for D = 100 k / line, k = 0..line-1, then the pronk and
+    the bound (the asymmetrical gaits in phase and in anti-phase fore to hind)."""
+    if line < 2 or line % 2:
+        raise UsageError(f"--line {line}: an even number of steps per cycle (so that the trot, D 50, is a cell), "
+                         "at least 2")
+    out = []
+    for name in [f"d{100 * k / line:g}" for k in range(line)] + ["pronk", "bound"]:
+        x, y = patterns.lags(name)
+        out.append({"name": name, "x": x, "y": y, "d": float(name[1:]) if name.startswith("d") else None,
+                    "gait": _named(x, y)})
+    return out
+
+
+def layout(grid: int | None, line: int | None) -> dict:
+    """{"grid": G, "line": None} or {"grid": None, "line": N}: the grid unless --line, 8 by default."""
+    if grid is not None and line is not None:
+        raise UsageError(f"--grid {grid} and --line {line}: give one, the 2-D grid or the symmetrical line")
+    return {"grid": None, "line": line} if line is not None else {"grid": 8 if grid is None else grid, "line": None}
+
+
+def commanded_d(x: float, y: float) -> float:
+    """Hildebrand's D [%] of the pattern (x, y): the left arm's footfall after the left leg's."""
+    return 100.0 * ((-(x + y)) % 1.0)
 
 
 def mirror(i: int, grid: int) -> int:
@@ -68,10 +103,14 @@ def ratio_label(r: float) -> str:
     return f"r{r:g}"
 
 
-def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations: int, start: str,
-         overrides: list[str] = ()) -> Path:
-    """Writes the plan, the starts and the sweep file; returns the sweep file. `overrides`
-    (key=value) apply to every point after the landscape's own settings."""
+def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iterations: int, start: str,
+         overrides: list[str] = (), searches: int = 1) -> Path:
+    """Writes the plan, the starts and the sweep file; returns the sweep file. `shape` is `layout`'s;
+    `overrides` (key=value) apply to every point after the landscape's own settings."""
+    if searches < 1:
+        raise UsageError(f"--searches {searches}: at least 1")
+    if searches > 1 and shape["grid"] is not None:  # the grid's report reads one search per cell
+        raise UsageError(f"--searches {searches} needs --line: the grid's report reads one search per cell")
     if not ratios or any(not r > 0 for r in ratios):
         raise UsageError(f"--ratios {ratios}: progress:power ratios must be positive numbers")
     if iterations < 1:
@@ -81,7 +120,7 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
     base = space.initial(start)
     out.mkdir(parents=True, exist_ok=True)
     (out / "starts").mkdir(exist_ok=True)
-    cs = cells(grid)
+    cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"])
     for c in cs:
         p = base._replace(gamma=jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype))
         (out / "starts" / f"{c['name']}.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
@@ -97,6 +136,9 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
                 "run.checkpoint_every": chunk * max(1, cfg.run.checkpoint_every // chunk)},
         "axes": {
             "cell": {c["name"]: {"anneal.initial": str((out / "starts" / f"{c['name']}.json").resolve())} for c in cs},
+            # independent searches differ only in their seed (a number: one program with the rest)
+            **({"search": {f"s{k}": {"anneal.seed": cfg.anneal.seed + k} for k in range(searches)}}
+               if searches > 1 else {}),
             "ratio": {ratio_label(r): {"objective.progress_ref": cfg.objective.progress_ref / r} for r in ratios},
         },
     }
@@ -106,7 +148,7 @@ def plan(config_path: str, out: Path, grid: int, ratios: list[float], iterations
     path = out / "sweep.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     (out / "landscape.json").write_text(json.dumps(
-        {"config": str(config_path), "grid": grid, "ratios": ratios, "iterations": iterations, "start": start or "",
+        {"config": str(config_path), **shape, "searches": searches, "ratios": ratios, "iterations": iterations, "start": start or "",
          "overrides": list(overrides),
          "calibrated": {"progress_ref": cfg.objective.progress_ref, "power_ref": cfg.objective.power_ref},
          "cells": cs}, indent=2) + "\n")
@@ -117,22 +159,30 @@ def read_plan(out: Path) -> dict:
     f = Path(out) / "landscape.json"
     if not f.is_file():
         raise UsageError(f"{out} is not a landscape folder: landscape.json is missing")
-    return json.loads(f.read_text())
+    return {"line": None, "searches": 1, **json.loads(f.read_text())}  # landscapes planned before --line, --searches
 
 
-def run(config_path: str, out: str | Path, grid: int, ratios: list[float], iterations: int, start: str,
-        overrides: list[str] = (), after_group=None) -> int:
+def command(plan: dict, out: str | Path) -> str:
+    """The command that plans, resumes and reports the landscape of `plan` in `out`."""
+    shape = ["--line", str(plan["line"])] if plan["line"] is not None else ["--grid", str(plan["grid"])]
+    return shlex.join(["mjx-infant", "landscape", plan["config"], "--out", str(out), *shape,
+                       *(["--searches", str(plan["searches"])] if plan["searches"] > 1 else []),
+                       "--ratios", *(f"{r:g}" for r in plan["ratios"]), "--iterations", str(plan["iterations"]),
+                       *(["--start", plan["start"]] if plan["start"] else []),
+                       *(a for o in plan["overrides"] for a in ("--set", o))])
+
+
+def run(config_path: str, out: str | Path, shape: dict, ratios: list[float], iterations: int, start: str,
+        overrides: list[str] = (), searches: int = 1, after_group=None) -> int:
     """Plans and runs the landscape's sweep, or resumes it where `out` holds one."""
     out = Path(out)
     sweep_dir = out / "sweep"
+    asked = {**shape, "searches": searches, "ratios": ratios, "iterations": iterations, "start": start or "",
+             "overrides": list(overrides)}
     # the same command resumes the landscape and then writes its report (a resumed sweep alone does not)
-    again = shlex.join(["mjx-infant", "landscape", str(config_path), "--out", str(out), "--grid", str(grid),
-                        "--ratios", *(f"{r:g}" for r in ratios), "--iterations", str(iterations),
-                        *(["--start", start] if start else []), *(a for o in overrides for a in ("--set", o))])
+    again = command({"config": str(config_path), **asked}, out)
     if (sweep_dir / "sweep.json").is_file():
         had = read_plan(out)
-        asked = {"grid": grid, "ratios": ratios, "iterations": iterations, "start": start or "",
-                 "overrides": list(overrides)}
         differ = {k: (had[k], v) for k, v in asked.items() if had[k] != v}
         if differ:
             raise UsageError(f"{out} holds a landscape planned with other settings "
@@ -140,5 +190,5 @@ def run(config_path: str, out: str | Path, grid: int, ratios: list[float], itera
                              + "; give the same settings to resume it, or another folder")
         print(f"resuming the landscape in {out}")
         return sweep.resume(sweep_dir, after_group=after_group, resume_with=again)
-    path = plan(config_path, out, grid, ratios, iterations, start, overrides)
+    path = plan(config_path, out, shape, ratios, iterations, start, overrides, searches)
     return sweep.start(path, str(sweep_dir), overwrite=False, after_group=after_group, resume_with=again)
