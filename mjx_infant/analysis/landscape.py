@@ -400,7 +400,7 @@ def report(folder: str | Path, keys: int = evaluation.SCORE_KEYS, seconds: float
              f"rollouts; "
              f"contacts: one {seconds:g} s rollout after the {cfg.analysis.transient:g} s transient. A cell's U: the "
              f"mean over its searches ± their SD; at half budget, the best each search held after "
-             f"{plan['iterations'] // 2} iterations, on the same keys. Follows: the share of its searches whose "
+             f"{plan['iterations'] // 2} of its {plan['iterations']} iterations, on the same keys. Follows: the share of its searches whose "
              f"contacts land once per limb per cycle (within {FOLLOW_PER_CYCLE:g}), with every stride CV below "
              f"{FOLLOW_CV:g} and D within 1/16 cycle of the command.", ""]
     for ratio in ratios:
