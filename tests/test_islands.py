@@ -185,3 +185,29 @@ def test_a_random_untrained_start_is_stiff_out_of_phase_and_falls_in_time(infant
         assert np.all(falls <= limit), falls
     else:
         assert np.all((falls >= soonest) & (falls < soonest + 0.05)), falls  # the best of 64 candidates
+
+
+def test_migration_gives_each_islands_worst_member_the_best_gains_and_keeps_its_phases():
+    from mjx_infant.optim.strategy import Found, Step
+    from mjx_infant.optim.walkers import Walkers
+
+    annealer = Walkers(pop_size=6, num_dims=3, circular=(0,), islands=3)
+    params = annealer.default_params()._replace(migration=jnp.float32(1.0))
+    x0 = jnp.asarray([[0.1, 0.2, 0.2], [0.1, 0.3, 0.3], [0.5, 0.4, 0.4], [0.5, 0.5, 0.5], [0.7, 0.6, 0.6],
+                      [0.7, 0.7, 0.7]])
+    f0 = jnp.asarray([1.0, 2.0, 0.5, 3.0, 4.0, 5.0])  # member 2 (island 1) holds the lowest cost
+    state = annealer.init(jax.random.key(0), x0, f0, params)._replace(iteration=jnp.asarray(5, jnp.int32))
+    never = Found(jnp.full(6, jnp.inf))  # every proposal rejected: only the migration moves points
+    for restart, on in ((True, True), (False, False)):
+        s, x = annealer.ask(state, params)
+        out = annealer.tell(s, x, never, params, Step(restart=restart, cool=False))
+        x_out, f_out = np.asarray(out.x), np.asarray(out.f)
+        if on:  # islands 0 and 2: their worst members (1 and 5) take member 2's gains, keep their phases
+            np.testing.assert_array_equal(x_out[[1, 5]], np.asarray([[0.1, 0.4, 0.4], [0.7, 0.4, 0.4]], np.float32))
+            assert np.all(np.isinf(f_out[[1, 5]]))
+            np.testing.assert_array_equal(x_out[[0, 2, 3, 4]], np.asarray(x0)[[0, 2, 3, 4]])
+        else:
+            np.testing.assert_array_equal(x_out, np.asarray(x0))
+    first = annealer.tell(*annealer.ask(state._replace(iteration=jnp.asarray(0, jnp.int32)), params), never, params,
+                          Step(restart=True, cool=False))
+    np.testing.assert_array_equal(np.asarray(first.x), np.asarray(x0))  # not at the run's first stage

@@ -52,6 +52,8 @@ class SAParams(NamedTuple):
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
     ess: jax.Array = 0.0  # a temperature step may cool faster than `cooling`, as far as keeps this share of
     # the resampling weights' effective sample size (`ess_cooling`); 0: geometric only
+    migration: jax.Array = 0.0  # islands: > 0, at a stage's start the worst member of every other island
+    # takes the best island's best gains, keeping its own phases (`Annealer._share_gains`)
 
 
 class SAState(NamedTuple):
@@ -223,7 +225,8 @@ class Annealer(Strategy):
                         target_accept=jnp.asarray(0.3), adapt_rate=jnp.asarray(0.05),
                         stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0),
                         sigma_fall_min=jnp.asarray(1e-5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
-                        jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2), ess=jnp.asarray(0.0))
+                        jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2), ess=jnp.asarray(0.0),
+                        migration=jnp.asarray(0.0))
 
     # --- islands ------------------------------------------------------------------------------
 
@@ -260,6 +263,24 @@ class Annealer(Strategy):
         donor = jnp.argmin(score)
         source = jnp.where(dead & ~jnp.all(dead), donor, jnp.arange(self.islands))
         return self.ungrouped(source[:, None] * m + jnp.arange(m)[None, :])
+
+    def _share_gains(self, x: jax.Array, f: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """(x, f) after the gains' migration: the worst current point of every island but the best
+        (the one holding the lowest current cost) takes that island's best point's non-circular
+        coordinates (the gains and the twist) and keeps its own phases, so that gains that carry
+        one pattern can be tried on the others without moving any island off its pattern. Its cost
+        is unknown until it is evaluated: +inf, which the paired protocol's re-evaluation replaces
+        before the next Metropolis test (and under stored noise, any finite proposal does)."""
+        m = self.pop_size // self.islands
+        known = jnp.where(jnp.isfinite(f), f, jnp.inf)
+        donor = jnp.argmin(known)
+        worst = jnp.arange(self.islands) * m + jnp.argmax(jnp.where(jnp.isfinite(self.grouped(f)), self.grouped(f),
+                                                                    jnp.inf), axis=1)
+        takes = jnp.zeros(self.pop_size, bool).at[worst].set(True) & (jnp.arange(self.pop_size) // m != donor // m)
+        genes = jnp.ones(self.num_dims, bool).at[jnp.asarray(self.circular, int)].set(False) if self.circular \
+            else jnp.ones(self.num_dims, bool)
+        x = jnp.where(takes[:, None] & genes[None, :], x[donor][None, :], x)
+        return x, jnp.where(takes, jnp.inf, f)
 
     # --- what a mode decides ------------------------------------------------------------------
 
@@ -411,6 +432,10 @@ class Annealer(Strategy):
         scale = self._resample_scale(params, state.temperature, temperature)
         if scale is not None:
             x, f, sigma, aux = _take(self._resample(k_swap, f, scale), x, f, sigma, aux)
+        if self.islands > 1:  # after the resampling, which would drop a point of unknown cost at once
+            shared = self._share_gains(x, f)
+            share = jnp.asarray(restart, bool) & (state.iteration > 0) & (params.migration > 0)
+            x, f = jnp.where(share, shared[0], x), jnp.where(share, shared[1], f)
 
         return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, t_start=state.t_start,
                        sigma=sigma, accepted=accepted, accept_rate=accept_rate.astype(dtype),

@@ -86,6 +86,10 @@ class AnnealConfig:
     islands: tuple[str, ...] = param((), doc="phase patterns the members are split over, one island each (start, "
                                      "pronk, bound, pace, trot, ls_walk, ds_walk, or d<D>: the symmetrical gait at "
                                      "diagonality D %; optim/islands.py); (): one population (walkers and chains)")
+    migration: float = param(0.0, lo=0.0, hi=1.0,
+                             doc="islands: > 0, at every stage's start after the first the worst member of "
+                                 "every island but the best takes the best island's best gains, keeping its "
+                                 "own phases (0: off)")
     untrained: str = param("given", choices=("given", "random"),
                            doc="given: start from anneal.initial; random: each seed draws its own untrained start "
                                "(phases uniform, gains in the top untrained_gains of their bounds), redrawn "
@@ -159,7 +163,7 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
                            stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
                            sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
                            restart_rate=f(cfg.restart_rate), step_scale=jnp.asarray(scale), jump=f(cfg.jump),
-                           ess=f(cfg.ess))
+                           ess=f(cfg.ess), migration=f(cfg.migration))
 
 
 def spread(a: AnnealConfig) -> bool:
@@ -353,7 +357,7 @@ def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
         **{f"moved_{g}": v for g, v in moved(race.point, x0, space).items()},
         "draw_best_U": sa.best_f[draw], "draw_best_chain": draw,
         "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
-        "current_U_mean": jnp.mean(sa.f),
+        "current_U_mean": jnp.nanmean(jnp.where(jnp.isfinite(sa.f), sa.f, jnp.nan)),  # the known costs
     }
     for name, leaf in zip(Terms._fields, terms):
         leaf = leaf.astype(jnp.float32)
