@@ -137,27 +137,28 @@ def _contacts(per=(1.0, 1.0, 1.0, 1.0), cv=0.05, d=50.0, gait="trot"):
 
 
 @pytest.mark.parametrize("c, d_commanded, expected", [
-    (_contacts(), 50.0, True),
-    (_contacts(per=(1.15, 0.85, 1.0, 1.0)), 50.0, True),  # the bounds are within
-    (_contacts(per=(1.0, 1.0, 1.5, 1.0)), 50.0, False),  # a leg lands 1.5 times a cycle
-    (_contacts(per=(1.0, 1.0, None, 1.0)), 50.0, False),  # a limb without strides
-    (_contacts(cv=0.1), 50.0, False),  # CV must be below 0.1
-    (_contacts(cv=None), 50.0, False),
-    (_contacts(d=56.25), 50.0, True),  # 1/16 cycle off
-    (_contacts(d=57.0), 50.0, False),
-    (_contacts(d=97.0), 0.0, True),  # D wraps: 97 % is 3 % from 0
-    (_contacts(d=None), 25.0, False),
-    (_contacts(gait="fell"), 50.0, False),
+    (_contacts(), 50.0, None),
+    (_contacts(per=(1.15, 0.85, 1.0, 1.0)), 50.0, None),  # the bounds are within
+    (_contacts(per=(1.0, 1.0, 1.5, 1.0)), 50.0, "irregular"),  # a leg lands 1.5 times a cycle
+    (_contacts(per=(1.0, 1.0, None, 1.0)), 50.0, "irregular"),  # a limb without strides
+    (_contacts(cv=0.1), 50.0, "irregular"),  # CV must be below 0.1
+    (_contacts(cv=None), 50.0, "irregular"),
+    (_contacts(d=None), 25.0, "irregular"),
+    (_contacts(d=56.25), 50.0, None),  # 1/16 cycle off
+    (_contacts(d=57.0), 50.0, "other D"),
+    (_contacts(d=97.0), 0.0, None),  # D wraps: 97 % is 3 % from 0
+    (_contacts(d=32.0), 25.0, "other D"),  # regular diagonal couplets where the singlefoot was commanded
+    (_contacts(gait="fell"), 50.0, "fell"),
 ])
-def test_follows_the_command(c, d_commanded, expected):
-    assert report.follows(c, d_commanded) is expected
+def test_departure_from_the_command(c, d_commanded, expected):
+    assert report.departure(c, d_commanded) == expected
 
 
-def _row(cell, search, score, half, ratio="r1", follows=True, d=None):
+def _row(cell, search, score, half, ratio="r1", departure=None, d=None):
     x, y = patterns.lags(cell)
     return {"cell": cell, "search": search, "ratio": ratio, "score": score, "score_half": half, "x": x,
-            "named": None, "d_commanded": landscape.commanded_d(x, y), "follows": follows,
-            "diagonality_percent": d, "hildebrand": "trot" if follows else "irregular"}
+            "named": None, "d_commanded": landscape.commanded_d(x, y), "departure": departure,
+            "diagonality_percent": d, "hildebrand": departure or "trot"}
 
 
 def test_summarise_pools_searches_and_ranks_both_budgets():
@@ -167,7 +168,8 @@ def test_summarise_pools_searches_and_ranks_both_budgets():
         "d50": ([-4.9, -4.8, -5.0], [-4.5, -4.6, -4.4]),
         "pronk": ([-4.0, -4.2, -3.8], [-4.3, -4.3, -4.3]),
     }
-    rows = [_row(cell, f"s{k}", full[k], half[k], follows=(cell != "d25" or k == 0), d=20.0 + k)
+    gone = {("d25", 1): "irregular", ("d25", 2): "other D"}  # how d25's searches depart from the command
+    rows = [_row(cell, f"s{k}", full[k], half[k], departure=gone.get((cell, k)), d=20.0 + k)
             for cell, (full, half) in table.items() for k in range(3)]
     # a second ratio without half-budget scores, where the pronk wins and the trot is beyond the peak's SD
     rows += [_row(c, f"s{k}", v[k], None, ratio="r2") for c, v in
@@ -179,6 +181,7 @@ def test_summarise_pools_searches_and_ranks_both_budgets():
     assert cells["d50"]["mean"] == pytest.approx(-4.9) and cells["d50"]["sd"] == pytest.approx(0.1)
     assert cells["d0"]["sd"] == 0.0 and cells["pronk"]["mean_half"] == pytest.approx(-4.3)
     assert cells["d25"]["follows"] == pytest.approx(1 / 3) and cells["d25"]["contacts_d"] == [20.0, 21.0, 22.0]
+    assert cells["d25"]["departures"] == [None, "irregular", "other D"] and cells["d50"]["follows"] == 1.0
     assert r1["ranking"] == ["d25", "d50", "pronk", "d0"]
     assert r1["ranking_half"] == ["d50", "pronk", "d25", "d0"] and r1["top_same"] is False
     peak = r1["peak"]
@@ -186,7 +189,9 @@ def test_summarise_pools_searches_and_ranks_both_budgets():
     assert peak["trot_gap"] == pytest.approx(0.1) and peak["trot_within_sd"] is True
     md = "\n".join(report._summary_section(r1, "r1", 20))
     assert "peak at D = 25 %" in md and "within the peak's between-search SD" in md
-    assert "**The peak cell's searches step irregularly: 2 of 3 do not follow the command**" in md
+    assert "**1 of the peak cell's 3 searches step irregularly**" in md
+    assert "1 of its 3 searches step regularly, but more than 1/16 cycle from the commanded D" in md
+    assert "1 of the peak cell's 3 searches follow the command." in md
     assert "not in the same order" in md
     r2 = s["r2"]
     assert r2["winner"] == "pronk" and r2["peak"]["cell"] == "d25"

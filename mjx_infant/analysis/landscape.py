@@ -10,9 +10,9 @@ progress:power ratio, `jobs.landscape`), its final best is
   per limb per pacemaker cycle and the gait's name. A point is "as commanded" when every lag is
   within `analysis.phase_tol` of the commanded one and every limb touches down once per cycle
   (0.8-1.25 per cycle); tuned gains can make a limb land twice, or at another phase. It "follows
-  the command" (`follows`, the stricter rule the line's report counts) when every limb lands
+  the command" (the stricter rule the line's report counts) when every limb lands
   within `FOLLOW_PER_CYCLE` of once per cycle, every stride-period CV is below `FOLLOW_CV` and the
-  contacts' D is within `FOLLOW_D` of the commanded D.
+  contacts' D is within `FOLLOW_D` of the commanded D (`departure` says which part fails).
 
 `summarise` pools the searches of each cell: the mean score and the between-search SD at full and
 at half budget, the cells ranked by each, the peak of the symmetrical gaits (x = 1/2) by command
@@ -43,11 +43,11 @@ from mjx_infant.optim import objective
 SHORT = {"trot": "T", "pace": "P", "lateral-sequence walk": "LS", "diagonal-sequence walk": "DS",
          "bound/gallop": "B", "irregular": "irr"}
 PER_CYCLE = (0.8, 1.25)  # touch-downs per limb per pacemaker cycle that count as one
-FOLLOW_PER_CYCLE = 0.15  # `follows`: touch-downs per limb per cycle within this of 1
-FOLLOW_CV = 0.1  # `follows`: every limb's stride-period CV below this
-FOLLOW_D = 1 / 16  # `follows`: cycles between the contacts' D and the commanded one (a step of the 16-line)
+FOLLOW_PER_CYCLE = 0.15  # `departure`: touch-downs per limb per cycle within this of 1
+FOLLOW_CV = 0.1  # `departure`: every limb's stride-period CV below this
+FOLLOW_D = 1 / 16  # `departure`: cycles between the contacts' D and the commanded one (a step of the 16-line)
 TOP = 3  # the top cells whose order the half- and full-budget rankings compare
-_EDGE = 1e-9  # a value on a `follows` bound counts as within it, whatever the float rounding
+_EDGE = 1e-9  # a value on a `departure` bound counts as within it, whatever the float rounding
 
 
 def _circ(a, b) -> float:
@@ -71,19 +71,24 @@ def contacts(traces: dict, fell: bool, cfg, commanded) -> dict:
             "stride_cv_max": finite_or_none(cv), "as_commanded": bool(agrees)}
 
 
-def follows(c: dict, d_commanded: float) -> bool:
-    """Whether contacts `c` (`contacts`' dict) follow a command of diagonality `d_commanded` [%]: no
-    fall, one touch-down per limb per cycle (each within `FOLLOW_PER_CYCLE` of 1), every stride CV
-    below `FOLLOW_CV`, and D within `FOLLOW_D` cycles of the command."""
+def departure(c: dict, d_commanded: float) -> str | None:
+    """How contacts `c` (`contacts`' dict) depart from a command of diagonality `d_commanded` [%]:
+    None when they follow it (one touch-down per limb per cycle, each within `FOLLOW_PER_CYCLE` of
+    1; every stride CV below `FOLLOW_CV`; D within `FOLLOW_D` cycles of the command), else "fell",
+    "irregular" (a limb lands more or less often, a stride CV too large, or no D) or "other D" (regular
+    steps at another diagonality)."""
     per, cv, d = c["touchdowns_per_cycle"], c["stride_cv_max"], c["diagonality_percent"]
-    return (c["gait"] != "fell" and all(v is not None and abs(v - 1.0) <= FOLLOW_PER_CYCLE + _EDGE for v in per)
-            and cv is not None and cv < FOLLOW_CV
-            and d is not None and _circ(d / 100.0, d_commanded / 100.0) <= FOLLOW_D + _EDGE)
+    if c["gait"] == "fell":
+        return "fell"
+    if (not all(v is not None and abs(v - 1.0) <= FOLLOW_PER_CYCLE + _EDGE for v in per)
+            or cv is None or cv >= FOLLOW_CV or d is None):
+        return "irregular"
+    return None if _circ(d / 100.0, d_commanded / 100.0) <= FOLLOW_D + _EDGE else "other D"
 
 
 def evaluate(folder: Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 10.0, seed: int = 0) -> list[dict]:
     """One row per point: cell, search, ratio, score, SD, standard error, fell share, the score of the
-    half-budget best (`score_half`, None for a 1-iteration search), `contacts` and `follows`."""
+    half-budget best (`score_half`, None for a 1-iteration search), `contacts` and `departure`."""
     import jax
 
     plan = landscape.read_plan(folder)
@@ -116,7 +121,7 @@ def evaluate(folder: Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 1
                      "named": cell["gait"], "search": entry["labels"].get("search", "s0"),
                      "ratio": entry["labels"]["ratio"], **s, "score_se": s["score_sd"] / math.sqrt(keys),
                      "score_half": s_half, "commanded": list(commanded), "d_commanded": d_commanded, **c,
-                     "follows": follows(c, d_commanded)})
+                     "departure": departure(c, d_commanded)})
     return rows
 
 
@@ -129,7 +134,8 @@ def _mean_sd(values: list) -> tuple[float | None, float | None]:
 
 def summarise(rows: list[dict]) -> dict:
     """Per ratio label: `cells` (per cell, in the rows' order: its searches' scores at full and at half
-    budget, their mean and SD, the share of searches that `follows`, the contacts' D and names),
+    budget, their mean and SD, the share of searches that follow the command and each one's
+    `departure`, the contacts' D and names),
     `ranking` and `ranking_half` (cell names by mean score, best first; the latter None without
     half-budget scores), `top_same` (whether the first `TOP` are the same in the same order), `winner`
     (the best cell), and `peak` (the best symmetrical gait, x = 1/2: its commanded D, its searches'
@@ -142,15 +148,15 @@ def summarise(rows: list[dict]) -> dict:
             if r["ratio"] == ratio:
                 by_cell.setdefault(r["cell"], []).append(r)
         cells = []
-        for name, rs in by_cell.items():
-            rs = sorted(rs, key=lambda r: r["search"])
+        for name, rs in by_cell.items():  # searches in the sweep's order
             mean, sd = _mean_sd([r["score"] for r in rs])
             mean_half, sd_half = _mean_sd([r["score_half"] for r in rs])
             cells.append({"cell": name, "named": rs[0]["named"], "x": rs[0]["x"], "d_commanded": rs[0]["d_commanded"],
                           "searches": [r["search"] for r in rs], "scores": [r["score"] for r in rs],
                           "mean": mean, "sd": sd, "scores_half": [r["score_half"] for r in rs],
                           "mean_half": mean_half, "sd_half": sd_half,
-                          "follows": sum(r["follows"] for r in rs) / len(rs),
+                          "follows": sum(r["departure"] is None for r in rs) / len(rs),
+                          "departures": [r["departure"] for r in rs],
                           "contacts_d": [r["diagonality_percent"] for r in rs],
                           "contacts": [r["hildebrand"] for r in rs]})
         ranking = [c["cell"] for c in sorted(cells, key=lambda c: c["mean"])]
@@ -165,6 +171,7 @@ def summarise(rows: list[dict]) -> dict:
             gap = None if trot is None else trot["mean"] - best["mean"]
             peak = {"cell": best["cell"], "d_commanded": best["d_commanded"], "mean": best["mean"], "sd": best["sd"],
                     "contacts_d": best["contacts_d"], "contacts": best["contacts"], "follows": best["follows"],
+                    "departures": best["departures"],
                     "trot_gap": gap,
                     "trot_within_sd": None if gap is None or best["sd"] is None else bool(gap <= best["sd"])}
         out[ratio] = {"cells": cells, "ranking": ranking, "ranking_half": ranking_half,
@@ -194,9 +201,11 @@ def _summary_section(summ: dict, ratio: str, iterations: int) -> list[str]:
     for c in cells:
         half_rank = "–" if rank_half is None else f"{rank_half.index(c['cell']) + 1}"
         ds = ", ".join("–" if v is None else f"{v:.0f}" for v in c["contacts_d"])
+        gone = [d for d in c["departures"] if d]
         lines.append(f"| {c['cell']} | {c['named'] or ''} | {c['d_commanded']:.2f} | {_pm(c['mean'], c['sd'])} | "
                      f"{rank.index(c['cell']) + 1} | {_pm(c['mean_half'], c['sd_half'])} | {half_rank} | "
-                     f"{', '.join(f'{v:.2f}' for v in c['scores'])} | {c['follows']:.2f} | {ds} | "
+                     f"{', '.join(f'{v:.2f}' for v in c['scores'])} | {c['follows']:.2f}"
+                     f"{' (' + ', '.join(gone) + ')' if gone else ''} | {ds} | "
                      f"{'; '.join(c['contacts'])} |")
     lines += ["", f"Ranked by mean U at full budget ({iterations} iterations): {', '.join(rank)}."]
     if rank_half is None:
@@ -224,13 +233,17 @@ def _summary_section(summ: dict, ratio: str, iterations: int) -> list[str]:
             lines.append(f"D = 50 scores {peak['trot_gap']:.2f} U worse than the peak: "
                          + (verdict if peak["trot_within_sd"] is None else
                             f"{verdict} the peak's between-search SD ({peak['sd']:.2f})") + ".")
-        k = round(peak["follows"] * len(peak["contacts"]))
-        if k < len(peak["contacts"]):
-            lines.append(f"**The peak cell's searches step irregularly: {len(peak['contacts']) - k} of "
-                         f"{len(peak['contacts'])} do not follow the command** (one touch-down per limb per "
-                         f"cycle within {FOLLOW_PER_CYCLE:g}, stride CV below {FOLLOW_CV:g}, D within 1/16 cycle).")
-        else:
-            lines.append(f"All {k} of the peak cell's searches follow the command.")
+        dep, n = peak["departures"], len(peak["departures"])
+        if dep.count("irregular"):
+            lines.append(f"**{dep.count('irregular')} of the peak cell's {n} searches step irregularly** (a limb "
+                         f"lands off once per cycle by more than {FOLLOW_PER_CYCLE:g}, or a stride CV is "
+                         f"{FOLLOW_CV:g} or more).")
+        if dep.count("fell"):
+            lines.append(f"**{dep.count('fell')} of the peak cell's {n} searches fell** in the contacts' rollout.")
+        if dep.count("other D"):
+            lines.append(f"{dep.count('other D')} of its {n} searches step regularly, but more than 1/16 cycle from "
+                         "the commanded D.")
+        lines.append(f"{dep.count(None)} of the peak cell's {n} searches follow the command.")
     winner = by_name[summ["winner"]]
     if not _on_line(winner):
         lines.append(f"The best cell overall is {winner['cell']} ({winner['named'] or 'unnamed'}, "
