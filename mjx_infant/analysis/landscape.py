@@ -386,8 +386,8 @@ def _hildebrand_figure(path: Path, rows: list[dict], ratios: list[str], tol: flo
                 ax.scatter([], [], s=45, marker="X", color="0.6", ec="k", lw=0.3, label="irregular contacts"),
                 ax.scatter([], [], s=220, facecolor="none", ec="red", lw=1.6, label="the ratio's best score")]
     figures.hildebrand_legend(axes[0][-1], handles)
-    fig.suptitle("Phase landscape on Hildebrand's diagram: each cell's re-tuned best, its contacts' hindlimb duty "
-                 "and D (not its commanded pattern)", fontsize=10)
+    fig.suptitle("Phase landscape on Hildebrand's diagram: each point's re-tuned best,\nits contacts' hindlimb duty "
+                 "and D (not its commanded pattern)", fontsize=10)  # two lines: a one-ratio figure is narrow
     figures.save_figure(fig, path)
 
 
