@@ -8,8 +8,10 @@ them), the island pattern it lies nearest to (of its run's `anneal.islands`, pla
 start), its commanded distance to the optimum (x, y) (the larger of the two circular differences),
 the stage whose best first lay off the start's own pattern (by more than 1/16 cycle), its
 contacts in the study's 10 s evaluation (Hildebrand's name, D, hind duty, stride CV, fall) and its
-common score against the study's `--compare` set. The share of seeds within 1/8 cycle of the
-optimum closes each arm.
+common score against the study's `--compare` set, and its score on the landscape's footing
+(`mjx-infant landscape`'s: U under the efficient stage's weights without the eye term, 8 fresh
+rollouts of the training length on the landscape's keys), to set beside the landscape's cells. The
+share of seeds within 1/8 cycle of the optimum closes each arm.
 """
 from __future__ import annotations
 
@@ -21,7 +23,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from mjx_infant import experiment
+from mjx_infant.analysis import evaluation
 from mjx_infant.control import patterns
+from mjx_infant.optim import objective
 
 from _table import Table
 
@@ -57,13 +62,13 @@ def main() -> None:
     table = Table(f"{out}: final bests against the optimum x = {ox:g}, y = {oy:g} (D {100 * (0.5 - oy) % 100:g} % "
                   "on the symmetrical line)" + (f"; the compared set scores {ref[0]['score']:.3f}" if ref else ""), "",
                   "| arm | seed | commanded x, y | nearest island | to optimum | off the start from | contacts "
-                  "| D % | hind duty % | stride CV | fell at s | score | vs compared |",
-                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|")
+                  "| D % | hind duty % | stride CV | fell at s | score | vs compared | landscape's U |",
+                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|")
+    cache = {}
     near = {}
     for point in sorted((out / "points").iterdir()):
         summary = json.loads((point / "summary.json").read_text())
-        cfg = yaml.safe_load((point / "config.yaml").read_text()) if (point / "config.yaml").exists() else {}
-        names = (cfg.get("anneal") or {}).get("islands") or []
+        names = (yaml.safe_load((point / "config.yaml").read_text()).get("anneal") or {}).get("islands") or []
         arm, seed = point.name.split("_arm-")[-1], point.name.split("_")[0].split("-")[-1]
         best = lags(summary["best_params"])
         start = lags(summary["start_params"]) if "start_params" in summary else np.zeros(3)
@@ -76,10 +81,15 @@ def main() -> None:
         near.setdefault(arm, []).append(d <= 1 / 8 + 1e-9)
         vs = f"{s['score'] - ref[0]['score']:+.3f}" if s and ref else "-"
         num = lambda key, fmt: "-" if r.get(key) is None else format(r[key], fmt)  # noqa: E731
+        cfg = experiment.load(point / "config.yaml")
+        footing = objective.weights(cfg.schedule.stages.efficient.alpha, 0.0, cfg.objective.w)
+        land = evaluation.score(cfg, experiment.space(cfg).load(point / "best_params.json"), footing,
+                                objective.scales(cfg.objective), seed=1, cache=cache)
         table.row(f"| {arm} | {seed} | {best[0]:.2f}, {best[1]:.2f} | {island} | {d:.3f} | {off} | "
                   f"{r.get('hildebrand', r.get('gait', '-'))} | {num('diagonality_percent', '.0f')} | "
                   f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "
-                  f"{num('fall_time_s', '.1f')} | {s.get('score', math.nan):.3f} | {vs} |")
+                  f"{num('fall_time_s', '.1f')} | {s.get('score', math.nan):.3f} | {vs} | "
+                  f"{land['score']:.3f} ± {land['score_sd']:.3f} |")
     for arm, hits in near.items():
         table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum.")
     table.append_to(args.out)
