@@ -27,7 +27,8 @@ PARAMS = anneal.Annealer.default_params()._replace(sigma0=jnp.float32(0.08))
 # would stay the lowest and show in best_U. From the hand-set crawl, where 4 generations find better points.
 TINY = ["anneal.population=4", "anneal.best_evals=2", "episode.seconds=0.3", "schedule.order=[primitive, tones]",
         "schedule.stages.tones.iterations=2", "schedule.stages.primitive.iterations=2", "schedule.ramp=1",
-        "run.chunk=2", "run.checkpoint_every=2", f"anneal.initial={ROOT / 'configs/params/diagonal.json'}"]
+        "run.chunk=2", "run.checkpoint_every=2", f"anneal.initial={ROOT / 'configs/params/diagonal.json'}",
+        "anneal.islands=[]"]  # quick.yaml's islands are the annealer's; an ES samples around one mean
 
 
 def _sphere(x):
@@ -123,7 +124,8 @@ def test_a_bad_mode_names_the_key_and_the_choices():
 def test_a_missing_evosax_names_the_install_extra_before_any_run_folder(monkeypatch, tmp_path, capsys):
     monkeypatch.setitem(sys.modules, "evosax", None)  # import evosax now raises ImportError
     run = tmp_path / "run"
-    argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--set", "anneal.mode=snes"]
+    argv = ["develop", str(ROOT / "configs/quick.yaml"), "--run-dir", str(run), "--set", "anneal.mode=snes",
+            "--set", "anneal.islands=[]"]
     assert cli.main(argv) == 2
     assert 'anneal.mode=snes needs evosax: pip install -e ".[evosax]"' in capsys.readouterr().err
     assert not run.exists()

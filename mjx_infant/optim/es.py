@@ -97,7 +97,7 @@ class EvolutionStrategy(Strategy):
                               "an evolution strategy starts from one mean")
         if cfg.islands:
             raise ConfigError(f"anneal.islands {list(cfg.islands)} does not apply to anneal.mode={cfg.mode}: an "
-                              "evolution strategy samples around one mean")
+                              "evolution strategy samples around one mean (set anneal.islands=[])")
         if cfg.mode == "open_es" and cfg.population % 2:  # antithetic pairs
             raise ConfigError(f"anneal.population {cfg.population}: anneal.mode=open_es needs an even number")
 

@@ -31,7 +31,7 @@ class Tempering(Annealer):
         refuse_selection(cfg, "the ladder moves states by replica exchange, not by resampling")
         if cfg.islands:
             raise ConfigError(f"anneal.islands {list(cfg.islands)} must be empty with anneal.mode tempering (its "
-                              "replicas are its islands); islands are for walkers and chains")
+                              "replicas are its islands; set anneal.islands=[]); islands are for walkers and chains")
         # with a margin below float32's largest number (3.4e38), in which the ladder is computed
         if not (cfg.rungs - 1) * math.log(cfg.ladder_ratio) < math.log(1e30):
             raise ConfigError(f"anneal.ladder_ratio {cfg.ladder_ratio} ** (anneal.rungs {cfg.rungs} - 1) must stay "
