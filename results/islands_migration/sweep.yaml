@@ -1,0 +1,21 @@
+base: /work/main/configs/study/base.yaml
+set:
+  anneal.islands:
+  - start
+  - trot
+  - ls_walk
+  - ds_walk
+axes:
+  anneal.seed:
+  - 0
+  - 1
+  - 2
+  - 3
+  - 4
+  - 5
+  - 6
+  - 7
+  arm:
+    given: {}
+    random:
+      anneal.untrained: random
