@@ -199,7 +199,7 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
                     tqdm.write("mjx-infant: the run had ended at its last checkpoint; rewriting its results")
                 rows = [f.metrics()[-1] for f in folders] if processes.is_primary() else [{}] * len(folders)
                 _writing(folders[0], hooks.write_results, folders, orders, rows, (None,) * len(folders), it, total,
-                         wall, state)
+                         wall, state, dev.space)
             log = _writing(folders[0], hooks.MetricsLog, folders)
             steps = len(folders) * dev.rollouts_per_iteration * dev.steps_per_rollout * cfg.run.chunk
             bar = hooks.Progress(total, it, steps, orders, desc)
@@ -209,7 +209,7 @@ def _run_group(folders: list[RunFolder], fresh: bool, max_iterations: int | None
                     stop_at=total if max_iterations is None else min(total, it + max_iterations),
                     to_rows=lambda m: _rows(m, dev.space, orders, cfg.run.chunk), judge=judge,
                     hooks=[hooks.FolderGuard(folders), log,
-                           hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every), bar],
+                           hooks.Checkpointing(folders, ckpts, orders, cfg.run.checkpoint_every, dev.space), bar],
                     stop_requested=stop.requested)
                 code = 128 + (stop.signal or signal.SIGTERM) if stopped and it < total else 0
     finally:

@@ -76,26 +76,26 @@ class Checkpointing:
     """Saves every `every` iterations, at the end and when the loop stops, and then writes each
     run's results (`write_results`)."""
 
-    def __init__(self, folders: list[RunFolder], ckpts: list[Checkpoints], orders: list, every: int):
-        self.folders, self.ckpts, self.orders, self.every = folders, ckpts, orders, every
+    def __init__(self, folders: list[RunFolder], ckpts: list[Checkpoints], orders: list, every: int, space):
+        self.folders, self.ckpts, self.orders, self.every, self.space = folders, ckpts, orders, every, space
 
     def after_chunk(self, c: Chunk) -> None:
         if c.iteration % self.every and c.iteration < c.total and not c.last:
             return
         save(self.ckpts, c.state, c.iteration, c.wall)
         write_results(self.folders, self.orders, [run_rows[-1] for run_rows in c.rows], c.failures, c.iteration,
-                      c.total, c.wall, c.state)
+                      c.total, c.wall, c.state, self.space)
 
 
 def write_results(folders: list[RunFolder], orders: list, rows: list[dict], failures, iteration: int, total: int,
-                  wall: float, state) -> None:
+                  wall: float, state, space) -> None:
     """Each run's `summary.json` and `best_params.json` from its last metrics row `rows[r]` (the
-    population's best so far is in every row), and `chains_best.npz`, gathered from the state."""
+    population's best so far is in every row), and `chains_best.npz`, gathered from the state;
+    `space`: the runs' parameter space, for their starts (drawn per seed under anneal.untrained random)."""
     search = state.search
     chains_x, chains_u = processes.gather(search.best_x), processes.gather(search.best_f)  # all processes
     if not processes.is_primary():
         return
-    space = experiment.space(folders[0].load_config())  # the run's own start: drawn per seed with anneal.untrained random
     starts = [space.to_json(space.from_unit(jnp.asarray(x))) for x in np.asarray(state.start)]
     for r, (folder, order, row, failure) in enumerate(zip(folders, orders, rows, failures)):
         finished = iteration >= total and failure is None
