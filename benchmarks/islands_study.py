@@ -84,7 +84,7 @@ def main() -> None:
         cfg = experiment.load(point / "config.yaml")
         footing = objective.weights(cfg.schedule.stages.efficient.alpha, 0.0, cfg.objective.w)
         land = evaluation.score(cfg, experiment.space(cfg).load(point / "best_params.json"), footing,
-                                objective.scales(cfg.objective), seed=1, cache=cache)
+                                objective.scales(cfg.objective, cfg.episode.seconds), seed=1, cache=cache)
         table.row(f"| {arm} | {seed} | {best[0]:.2f}, {best[1]:.2f} | {island} | {d:.3f} | {off} | "
                   f"{r.get('hildebrand', r.get('gait', '-'))} | {num('diagonality_percent', '.0f')} | "
                   f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "

@@ -46,7 +46,7 @@ def main() -> None:
     if not pts:
         raise SystemExit(f"{args.sweep_dir} has no points of the arm {args.arm!r}")
     cfg = RunFolder(pts[0].run_dir).load_config()
-    final, scales = evaluation.final_weights(cfg), objective.scales(cfg.objective)
+    final, scales = evaluation.final_weights(cfg), objective.scales(cfg.objective, cfg.episode.seconds)
     space, cache = experiment.space(cfg), {}
     table = Table(machine_line(args.sweep_dir, [f"arm={args.arm}"]), "",
                   "common score (fell fraction) of each final best, as grown and with a limb pair's phases "

@@ -170,6 +170,18 @@ def cmd_study(args) -> int:
     return 0
 
 
+def _start_set(items: list[str]) -> dict[str, float]:
+    """--start-set NAME=VALUE items as {name: value}; a malformed one is refused by name."""
+    out = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:  # no '=', or not a number after it
+            raise UsageError(f"--start-set {item!r}: expected NAME=NUMBER, e.g. twist=0") from None
+    return out
+
+
 def cmd_landscape(args) -> int:
     from mjx_infant.analysis import landscape as report, sweep_summary
     from mjx_infant.jobs import landscape
@@ -177,7 +189,8 @@ def cmd_landscape(args) -> int:
     shape = landscape.layout(args.grid, args.line)
     if not args.report_only:
         code = landscape.run(args.config, args.out, shape, args.ratios, args.iterations, args.start,
-                             args.overrides, args.searches, after_group=sweep_summary.write)
+                             args.overrides, args.searches, after_group=sweep_summary.write,
+                             start_set=_start_set(args.start_set))
         if code:
             return code
     print(f"scoring every point's final and half-budget bests ({args.keys} rollouts each) and watching its contacts "
@@ -305,6 +318,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="progress:power ratios relative to the config's calibrated scales (default 0.5 1 2)")
     p.add_argument("--iterations", type=int, default=30, help="search iterations per cell (default 30)")
     p.add_argument("--start", default="", help="params JSON whose gains every cell starts from (default: the middle)")
+    p.add_argument("--start-set", action="append", default=[], metavar="NAME=VALUE",
+                   help="change one of the start's scalars (kpb, kdb, gamma_b, twist) in every cell, e.g. "
+                        "--start-set twist=0 (repeatable)")
     _set_arg(p, "override a config value in every cell, e.g. --set anneal.population=4 (repeatable)")
     p.add_argument("--keys", type=int, default=8, help="fresh rollouts per score (default 8)")
     p.add_argument("--seconds", type=float, default=10.0, help="length of the rollout whose contacts are read")

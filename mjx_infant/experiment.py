@@ -138,7 +138,7 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
     return DevelopKnobs(key=jax.random.key(a.seed), sa=development.sa_params(a, sp),
                         stage_cooling=jnp.float32(a.stage_cooling), final_cooling=jnp.float32(a.final_cooling),
                         sweeps=jnp.int32(a.sweeps),
-                        w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective), control=controller(cfg),
+                        w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective, cfg.episode.seconds), control=controller(cfg),
                         schedule=jax.tree.map(jnp.asarray, table), x0=jnp.asarray(x0, jnp.float32),
                         init_spread=jnp.float32(a.init_spread), random_start=jnp.asarray(_start_mask(a, sp)),
                         untrained_random=jnp.bool_(a.untrained == "random"),

@@ -4,6 +4,7 @@ import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
+import pytest
 from test_mjx import c_normal_forces
 
 import mjx_infant
@@ -12,10 +13,17 @@ from mjx_infant.model import physics, touch
 from mjx_infant.model.infant import settle
 
 
-def test_c_engine_steps_exactly_as_a_mujoco_c_loop():
+# what each `episode.effort` integrates, written out per joint as a plain loop would
+EFFORT = {"abs_work": lambda tau, qd: np.abs(tau * qd).sum(),
+          "positive_work": lambda tau, qd: sum(max(t * v, 0.0) for t, v in zip(tau, qd)),
+          "torque_squared": lambda tau, qd: (tau ** 2).sum()}
+
+
+@pytest.mark.parametrize("effort", list(EFFORT))
+def test_c_engine_steps_exactly_as_a_mujoco_c_loop(effort):
     inf = mjx_infant.build(experiment.load(None, ["sim.impl=c"]))
     sub = 5
-    eng = physics.make(inf, sub)
+    eng = physics.make(inf, sub, effort=effort)
     m, idx = inf.model, inf.idx
     rng = np.random.default_rng(0)
     noise = 0.3 * rng.standard_normal((3, len(idx.dof))).astype(np.float32)
@@ -46,7 +54,7 @@ def test_c_engine_steps_exactly_as_a_mujoco_c_loop():
                 tau = np.clip(np.clip(8.0 * (t64 - q) - np.float64(np.float32(0.2)) * qd, -lim, lim) + e64, -lim, lim)
                 data.ctrl[:] = tau
                 mujoco.mj_step(m, data)
-                power += np.abs(tau * qd).sum() * m.opt.timestep
+                power += EFFORT[effort](tau, qd) * m.opt.timestep
             np.testing.assert_allclose(float(terms[1][i]), power, rtol=1e-6)
         np.testing.assert_array_equal(qpos[i], data.qpos)  # bit for bit: float64 all the way
         # Observations are the derived fields of the last step, as after mj_step.

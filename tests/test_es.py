@@ -164,7 +164,7 @@ def test_develop_runs_and_keeps_frozen_groups(reference):
     for r in rows:
         terms = Terms(*(jnp.asarray(r[f"best_{k}"]) for k in Terms._fields))
         wt = objective.Weights(alpha=r["alpha"], beta=r["beta"], w=cfg.objective.w, eye=r["eye_weight"])
-        assert r["best_U_mean"] == pytest.approx(float(objective.cost(terms, wt, objective.scales(cfg.objective))),
+        assert r["best_U_mean"] == pytest.approx(float(objective.cost(terms, wt, objective.scales(cfg.objective, cfg.episode.seconds))),
                                                  rel=1e-4, abs=1e-5)
     sp = experiment.space(cfg)
     assert experiment.make_run(cfg).rollouts_per_iteration == 4 + 2 * 2  # no paired re-evaluation: P + 2K

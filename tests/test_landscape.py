@@ -227,6 +227,9 @@ def test_tiny_line_landscape_searches_in_one_program(tmp_path):
     assert len(scores["points"]) == 8
     for r in scores["points"]:
         assert math.isfinite(r["score"]) and math.isfinite(r["score_half"])
+        # the watched rollout's speed: its forward displacement over its length, none for a fall
+        assert (r["speed"] is None) == (r["gait"] == "fell")
+        assert r["speed"] is None or abs(r["speed"]) < 1.0
     d50 = next(c for c in scores["summary"]["r1"]["cells"] if c["cell"] == "d50")
     pts = [r["score"] for r in scores["points"] if r["cell"] == "d50"]
     assert d50["mean"] == pytest.approx(np.mean(pts)) and d50["sd"] == pytest.approx(np.std(pts, ddof=1))
@@ -234,3 +237,20 @@ def test_tiny_line_landscape_searches_in_one_program(tmp_path):
     md = (out / "landscape.md").read_text()
     assert "--line 2 --searches 2" in md and "At half budget" in md
     assert (out / "landscape.png").is_file() and (out / "landscape_hildebrand.png").is_file()
+
+
+def test_start_set_changes_the_start_scalars_in_every_cell_and_is_refused_by_name(tmp_path):
+    (tmp_path / "base.yaml").write_text("anneal: {population: 2}\nepisode: {seconds: 0.3}\n")
+    out, base = tmp_path / "ls", str(tmp_path / "base.yaml")
+    landscape.plan(base, out, landscape.layout(None, 2), [1.0], 2, "", start_set={"twist": 0.0, "gamma_b": 1.5})
+    for name in ("d0", "d50", "pronk", "bound"):
+        start = json.loads((out / "starts" / f"{name}.json").read_text())
+        assert start["twist"] == 0.0 and start["gamma_b"] == pytest.approx(1.5)
+    plan = landscape.read_plan(out)
+    assert plan["start_set"] == {"twist": 0.0, "gamma_b": 1.5}
+    assert "--start-set twist=0 --start-set gamma_b=1.5" in landscape.command(plan, out)
+    with pytest.raises(UsageError, match=r"--start-set kp: not one of the start's scalars"):
+        landscape.plan(base, tmp_path / "x", landscape.layout(None, 2), [1.0], 2, "", start_set={"kp": 1.0})
+    with pytest.raises(config.ConfigError, match="twist"):  # beyond the twist's bounds
+        landscape.plan(base, tmp_path / "y", landscape.layout(None, 2), [1.0], 2, "", start_set={"twist": 99.0})
+    assert cli.main(["landscape", base, "--out", str(tmp_path / "z"), "--line", "2", "--start-set", "twist"]) == 2

@@ -57,13 +57,27 @@ def test_cost_from_stored_terms_follows_the_weights():
                       power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),
                       fall_time=jnp.float32(1.0), nonfinite=jnp.bool_(False), nonfinite_time=jnp.float32(1.0))
     cfg = objective.ObjectiveConfig()
-    sc = objective.scales(cfg)
+    sc = objective.scales(cfg, 1.0)
     early = objective.cost(t, objective.weights(0.9, 0.0, 1.0), sc)
     late = objective.cost(t, objective.weights(0.1, 0.0, 1.0), sc)
     # U = alpha * 0.5/0.5 - beta * 0.2/0.1 + 1 * 50/50
     np.testing.assert_allclose([early, late], [0.9 - 0.1 * 2 + 1, 0.1 - 0.9 * 2 + 1], rtol=1e-6)
     fallen = objective.cost(t._replace(fell=jnp.bool_(True)), objective.weights(0.9, 0.0, 1.0), sc)
     assert float(fallen - early) == pytest.approx(cfg.fall_penalty)
+
+
+def test_a_required_speed_caps_the_progress_reward_and_leaves_the_default_uncapped():
+    t = rollout.Terms(tracking=jnp.float32(0.5), forward=jnp.float32(0.8), distance=jnp.float32(0.8),
+                      power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),
+                      fall_time=jnp.float32(5.0), nonfinite=jnp.bool_(False), nonfinite_time=jnp.float32(5.0))
+    wt = objective.weights(0.1, 0.0, 1.0)
+    plain = objective.scales(objective.ObjectiveConfig(), 5.0)
+    assert float(objective.cost(t, wt, plain)) == pytest.approx(0.1 - 0.9 * 8 + 1)  # displacement, uncapped
+    need = objective.scales(objective.ObjectiveConfig(required_speed=0.1), 5.0)  # 0.5 m in 5 s
+    fast, slow = objective.cost(t, wt, need), objective.cost(t._replace(forward=jnp.float32(0.3)), wt, need)
+    # faster than required earns nothing more; slower loses its shortfall's reward
+    assert float(fast) == pytest.approx(0.1 - 0.9 * 5 + 1) and float(slow) == pytest.approx(0.1 - 0.9 * 3 + 1)
+    assert float(objective.cost(t._replace(forward=jnp.float32(0.6)), wt, need)) == pytest.approx(float(fast))
 
 
 def test_chains_carry_their_terms_across_a_weight_change():

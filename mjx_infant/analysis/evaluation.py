@@ -170,7 +170,7 @@ def scores(sweep_dir: str | Path, compare=(), reference: str = "paper", keys: in
     with the reference arm's."""
     folder = SweepFolder(sweep_dir)
     ref_cfg = reference_config(folder, reference)
-    final, scales = final_weights(ref_cfg), objective.scales(ref_cfg.objective)
+    final, scales = final_weights(ref_cfg), objective.scales(ref_cfg.objective, ref_cfg.episode.seconds)
     rows, cache = [], {}
     for labels, cfg, source in _jobs(folder, compare, reference):
         given = isinstance(source, Path)

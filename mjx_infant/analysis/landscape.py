@@ -7,7 +7,7 @@ progress:power ratio, `jobs.landscape`), its final best is
   best it held at half the budget (iteration iterations/2 - 1 of its metrics.jsonl), on the same keys;
 - watched: one rollout of `seconds` with traces, whose contacts the gait analysis reads: the lag
   of each limb's touch-down after the left arm's, Hildebrand's D, the duty factors, touch-downs
-  per limb per pacemaker cycle and the gait's name. A point is "as commanded" when every lag is
+  per limb per pacemaker cycle, the gait's name and the forward speed (m/s over the rollout). A point is "as commanded" when every lag is
   within `analysis.phase_tol` of the commanded one and every limb touches down once per cycle
   (0.8-1.25 per cycle); tuned gains can make a limb land twice, or at another phase. It "follows
   the command" (the stricter rule the line's report counts) when every limb lands
@@ -102,7 +102,7 @@ def evaluate(folder: Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 1
         cfg = run.load_config()
         space = experiment.space(cfg)
         params = space.load(run.best_params_file)
-        weights, scales = evaluation.final_weights(cfg), objective.scales(cfg.objective)
+        weights, scales = evaluation.final_weights(cfg), objective.scales(cfg.objective, cfg.episode.seconds)
         s = evaluation.score(cfg, params, weights, scales, keys, seed + 1, cache)
         half = plan["iterations"] // 2 - 1  # the iteration whose best has spent half the budget
         s_half = None
@@ -121,6 +121,7 @@ def evaluate(folder: Path, keys: int = evaluation.SCORE_KEYS, seconds: float = 1
                      "named": cell["gait"], "search": entry["labels"].get("search", "s0"),
                      "ratio": entry["labels"]["ratio"], **s, "score_se": s["score_sd"] / math.sqrt(keys),
                      "score_half": s_half, "commanded": list(commanded), "d_commanded": d_commanded, **c,
+                     "speed": None if fell else float(terms["forward"][0]) / seconds,
                      "departure": departure(c, d_commanded)})
     return rows
 
@@ -158,7 +159,7 @@ def summarise(rows: list[dict]) -> dict:
                           "follows": sum(r["departure"] is None for r in rs) / len(rs),
                           "departures": [r["departure"] for r in rs],
                           "contacts_d": [r["diagonality_percent"] for r in rs],
-                          "contacts": [r["hildebrand"] for r in rs]})
+                          "contacts": [r["hildebrand"] for r in rs], "speeds": [r.get("speed") for r in rs]})
         ranking = [c["cell"] for c in sorted(cells, key=lambda c: c["mean"])]
         halves = all(c["mean_half"] is not None for c in cells)
         ranking_half = [c["cell"] for c in sorted(cells, key=lambda c: c["mean_half"])] if halves else None
@@ -170,6 +171,7 @@ def summarise(rows: list[dict]) -> dict:
             trot = next((c for c in line if abs(c["d_commanded"] - 50.0) < 1e-9), None)
             gap = None if trot is None else trot["mean"] - best["mean"]
             peak = {"cell": best["cell"], "d_commanded": best["d_commanded"], "mean": best["mean"], "sd": best["sd"],
+                    "speeds": best["speeds"],
                     "contacts_d": best["contacts_d"], "contacts": best["contacts"], "follows": best["follows"],
                     "departures": best["departures"],
                     "trot_gap": gap,

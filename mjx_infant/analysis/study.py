@@ -112,7 +112,7 @@ def report(sweep_dir: str | Path, rows: list[dict], reference: str = "paper", sc
     ref_cfg = reference_config(folder, reference)
     pts = points(folder)
     arms = list(dict.fromkeys(p.arm for p in pts))
-    final, scales = final_weights(ref_cfg), objective.scales(ref_cfg.objective)
+    final, scales = final_weights(ref_cfg), objective.scales(ref_cfg.objective, ref_cfg.episode.seconds)
     curves = {arm: [] for arm in arms}
     for p in pts:
         m = RunFolder(p.run_dir).metrics()

@@ -12,7 +12,8 @@ The objective's terms, integrated over the episode:
   signed sum would let errors of opposite sign cancel);
 - forward: x displacement of the upper body; distance: integral of its horizontal speed;
 - power: integral of sum_j |T_j dtheta_j| dt (eq. 19 with the absolute value, because negative
-  work is not recovered by the infant's muscles: braking costs effort too);
+  work is not recovered by the infant's muscles: braking costs effort too), or of the positive
+  work or the squared torque (`episode.effort`, `model.engine.effort`);
 - eye_height: time average of the eyes' height;
 - fell / fall_time: the upper body dropped below `fall_height` or rolled past `fall_roll`, or
   the torso or head touched the floor (`touch.Reading.body_down`);
@@ -45,6 +46,9 @@ class EpisodeConfig:
     init_noise: float = param(0.02, lo=0.0, hi=1.0, doc="std of the initial joint velocities [rad/s]")
     fall_height: float = param(0.10, lo=0.0, hi=1.0, doc="upper-body height below which it has fallen [m]")
     fall_roll: float = param(1.0, lo=0.1, hi=3.2, doc="upper-body roll beyond which it has fallen [rad]")
+    effort: str = param("abs_work", choices=engine.EFFORTS,
+                        doc="what the power term integrates: abs_work |T dtheta| (eq. 19, absolute), positive_work "
+                            "max(T dtheta, 0), torque_squared T^2 (give objective.power_ref in its units)")
 
 
 class Terms(NamedTuple):
@@ -99,7 +103,7 @@ def make_rollout(infant: Infant, space: Space, episode: EpisodeConfig, traces: b
     n_ctrl = control_steps(infant, episode)
     tmap = targets.make_targets(infant.body, infant.posture)
     qidx, didx, tips = infant.idx.qpos, infant.idx.dof, infant.idx.tips
-    eng = physics.make(infant, episode.control_substeps, worlds)
+    eng = physics.make(infant, episode.control_substeps, worlds, episode.effort)
 
     def rollout(p: Params, key: jax.Array, g: ControlKnobs) -> Result:
         with jax.default_matmul_precision("highest"):

@@ -10,6 +10,9 @@ the body is left-right symmetric, so only x in [0, 1/2] is searched; the report 
 the mirror. The line (`--line N`) is the symmetrical gaits x = 1/2 in 1/N-cycle steps of
 Hildebrand's D (`patterns.lags`' `d<D>`: y = 1/2 - D/100), its own mirror image, plus the pronk and
 the bound. `--searches K` gives each cell K independent searches (an axis over `anneal.seed`).
+`--start-set NAME=VALUE` changes one of the start's scalar parameters in every cell (`START_SET`:
+the torso's gains, the twist A_t and the torso oscillator's phase gamma_b), e.g. to map the
+landscape without the twist.
 
 Phases and footfalls: phi_i = phi_pace + gamma_i and a limb touches down at phi_i = 0, so a
 footfall at phase f of the pacemaker's cycle needs gamma_i = -2 pi f (a larger gamma lands
@@ -47,6 +50,7 @@ from mjx_infant.jobs import sweep
 GAITS = {label: patterns.GAITS[key] for label, key in (
     ("in phase (pronk)", "pronk"), ("bound", "bound"), ("pace", "pace"), ("trot", "trot"),
     ("lateral-sequence walk", "ls_walk"), ("diagonal-sequence walk", "ds_walk"))}
+START_SET = ("kpb", "kdb", "gamma_b", "twist")  # the start's scalars `--start-set` may change
 STAGE = "efficient"  # the stage whose weights the search and the score use (alpha / w of the paper's last crawl)
 
 
@@ -103,10 +107,21 @@ def ratio_label(r: float) -> str:
     return f"r{r:g}"
 
 
+def start_params(space, start: str, start_set: dict[str, float]):
+    """The cells' common start: `start`'s parameters (the middle of every bound with '') with
+    `start_set`'s scalars put in, each checked against its bounds."""
+    unknown = sorted(set(start_set) - set(START_SET))
+    if unknown:
+        raise UsageError(f"--start-set {', '.join(unknown)}: not one of the start's scalars {list(START_SET)}")
+    data = {**space.to_json(space.initial(start)), **start_set}
+    return space.from_json(data, f"--start-set {start_set}")
+
+
 def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iterations: int, start: str,
-         overrides: list[str] = (), searches: int = 1) -> Path:
+         overrides: list[str] = (), searches: int = 1, start_set: dict | None = None) -> Path:
     """Writes the plan, the starts and the sweep file; returns the sweep file. `shape` is `layout`'s;
-    `overrides` (key=value) apply to every point after the landscape's own settings."""
+    `overrides` (key=value) apply to every point after the landscape's own settings; `start_set`
+    (`start_params`) changes the start's scalars."""
     if searches < 1:
         raise UsageError(f"--searches {searches}: at least 1")
     if searches > 1 and shape["grid"] is not None:  # the grid's report reads one search per cell
@@ -117,7 +132,8 @@ def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iteratio
         raise UsageError(f"--iterations {iterations}: at least 1")
     cfg = experiment.load(config_path, list(overrides))
     space = experiment.space(cfg)
-    base = space.initial(start)
+    start_set = dict(start_set or {})
+    base = start_params(space, start, start_set)
     out.mkdir(parents=True, exist_ok=True)
     (out / "starts").mkdir(exist_ok=True)
     cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"])
@@ -149,7 +165,7 @@ def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iteratio
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     (out / "landscape.json").write_text(json.dumps(
         {"config": str(config_path), **shape, "searches": searches, "ratios": ratios, "iterations": iterations, "start": start or "",
-         "overrides": list(overrides),
+         "overrides": list(overrides), "start_set": start_set,
          "calibrated": {"progress_ref": cfg.objective.progress_ref, "power_ref": cfg.objective.power_ref},
          "cells": cs}, indent=2) + "\n")
     return path
@@ -159,7 +175,8 @@ def read_plan(out: Path) -> dict:
     f = Path(out) / "landscape.json"
     if not f.is_file():
         raise UsageError(f"{out} is not a landscape folder: landscape.json is missing")
-    return {"line": None, "searches": 1, **json.loads(f.read_text())}  # landscapes planned before --line, --searches
+    # landscapes planned before --line, --searches, --start-set
+    return {"line": None, "searches": 1, "start_set": {}, **json.loads(f.read_text())}
 
 
 def command(plan: dict, out: str | Path) -> str:
@@ -169,16 +186,17 @@ def command(plan: dict, out: str | Path) -> str:
                        *(["--searches", str(plan["searches"])] if plan["searches"] > 1 else []),
                        "--ratios", *(f"{r:g}" for r in plan["ratios"]), "--iterations", str(plan["iterations"]),
                        *(["--start", plan["start"]] if plan["start"] else []),
+                       *(a for k, v in plan["start_set"].items() for a in ("--start-set", f"{k}={v:g}")),
                        *(a for o in plan["overrides"] for a in ("--set", o))])
 
 
 def run(config_path: str, out: str | Path, shape: dict, ratios: list[float], iterations: int, start: str,
-        overrides: list[str] = (), searches: int = 1, after_group=None) -> int:
+        overrides: list[str] = (), searches: int = 1, after_group=None, start_set: dict | None = None) -> int:
     """Plans and runs the landscape's sweep, or resumes it where `out` holds one."""
     out = Path(out)
     sweep_dir = out / "sweep"
     asked = {**shape, "searches": searches, "ratios": ratios, "iterations": iterations, "start": start or "",
-             "overrides": list(overrides)}
+             "overrides": list(overrides), "start_set": dict(start_set or {})}
     # the same command resumes the landscape and then writes its report (a resumed sweep alone does not)
     again = command({"config": str(config_path), **asked}, out)
     if (sweep_dir / "sweep.json").is_file():
@@ -190,5 +208,5 @@ def run(config_path: str, out: str | Path, shape: dict, ratios: list[float], ite
                              + "; give the same settings to resume it, or another folder")
         print(f"resuming the landscape in {out}")
         return sweep.resume(sweep_dir, after_group=after_group, resume_with=again)
-    path = plan(config_path, out, shape, ratios, iterations, start, overrides, searches)
+    path = plan(config_path, out, shape, ratios, iterations, start, overrides, searches, start_set)
     return sweep.start(path, str(sweep_dir), overwrite=False, after_group=after_group, resume_with=again)

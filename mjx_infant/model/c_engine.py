@@ -29,7 +29,7 @@ import numpy as np
 from mujoco import batch as mj_batch
 
 from mjx_infant.model import touch
-from mjx_infant.model.engine import Engine, Observation, pd_torque
+from mjx_infant.model.engine import Engine, Observation, effort, pd_torque
 from mjx_infant.model.infant import Infant
 
 
@@ -50,12 +50,12 @@ class State(NamedTuple):
 class Physics:
     """The host side: one Batch per population size, the PD law and the terms, in float64."""
 
-    def __init__(self, infant: Infant, substeps: int):
+    def __init__(self, infant: Infant, substeps: int, effort: str = "abs_work"):
         self.model = model = copy.copy(infant.model)
         # A blown-up simulation must stay blown up (the rollout freezes it and flags it), not be
         # reset to the model's qpos0 with a warning.
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-        self.substeps, self.dt = substeps, float(model.opt.timestep)
+        self.substeps, self.dt, self.effort = substeps, float(model.opt.timestep), effort
         self.limit = model.actuator_ctrlrange[:, 1].copy()
         self.qidx, self.didx = np.asarray(infant.idx.qpos), np.asarray(infant.idx.dof)
         self.upper, self.eyes = model.body("upper_body").id, int(infant.idx.eyes_site)
@@ -110,15 +110,15 @@ class Physics:
                 except mj_batch.SimulationError as e:  # those simulations kept their state
                     bad[e.ids] = True
                 track += ((q - target) ** 2).sum(-1) * self.dt
-                power += np.abs(tau * qd).sum(-1) * self.dt
+                power += effort(tau, qd, self.effort, xp=np) * self.dt
                 dist += np.hypot(qvel[:, 0], qvel[:, 1]) * self.dt
             out = self.outputs(qpos, qvel, warm, sens, xmat, site, bad)
         terms = (track.astype(np.float32), power.astype(np.float32), dist.astype(np.float32))
         return tuple(a.reshape(lead + a.shape[1:]) for a in out + terms)
 
 
-def make(infant: Infant, substeps: int) -> Engine:
-    phys = Physics(infant, substeps)
+def make(infant: Infant, substeps: int, effort: str = "abs_work") -> Engine:
+    phys = Physics(infant, substeps, effort)
     m = phys.model
     data = mujoco.MjData(m)
     data.qpos[:] = infant.qpos0

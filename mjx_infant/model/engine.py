@@ -6,7 +6,8 @@ one simulation's state (vmap adds the population's axis):
 - `substeps(state, target, kp, kd, extra) -> (state, tracking, power, distance)`: `substeps`
   physics steps under the PD tones of eqs. 14-15 against targets held over them,
   tau = clip(clip(kp (target - q) - kd qd, +-limit) + extra, +-limit) at every physics step, with
-  tracking = sum (q - target)^2 dt, power = sum |tau qd| dt and distance = sum |v_xy| dt over them;
+  tracking = sum (q - target)^2 dt, power = sum effort(tau, qd) dt (`EFFORTS`) and distance =
+  sum |v_xy| dt over them;
 - `observe(state) -> Observation`: what the controller and the objective read;
 - `healthy(state)`: the state is finite (and, on Warp, no buffer overflowed).
 Both engines' states have `state.where(done, other)`, as `mjx.Data` has.
@@ -44,6 +45,23 @@ def pd_torque(kp, kd, target, q, qd, extra, limit, xp=jnp):
     """Eqs. 14-15, T = K_P (target - q) - K_D qd saturated at +-limit, plus the reflex torque
     `extra`, saturated again. `xp`: jax.numpy or numpy (the C engine runs it on the host)."""
     return xp.clip(xp.clip(kp * (target - q) - kd * qd, -limit, limit) + extra, -limit, limit)
+
+
+EFFORTS = ("abs_work", "positive_work", "torque_squared")
+
+
+def effort(tau, qd, kind: str, xp=jnp):
+    """The power term's integrand, summed over the joints (`episode.effort`): `abs_work` |tau qd|
+    (eq. 19 with the absolute value: braking costs effort too), `positive_work` max(tau qd, 0)
+    (only the work the actuators do; signed net work would pay for braking, Polet & Bertram 2019),
+    `torque_squared` tau^2 (the torque cost of muscle-driven optimal-gait studies; N^2 m^2 per s)."""
+    if kind == "abs_work":
+        return xp.abs(tau * qd).sum(-1)
+    if kind == "positive_work":
+        return xp.maximum(tau * qd, 0.0).sum(-1)
+    if kind == "torque_squared":
+        return (tau * tau).sum(-1)
+    raise ValueError(f"effort {kind!r}: one of {EFFORTS}")
 
 
 def varying(tree, witness: jax.Array):

@@ -6,11 +6,11 @@ import jax.numpy as jnp
 from mujoco import mjx
 
 from mjx_infant.model import touch
-from mjx_infant.model.engine import Engine, Observation, pd_torque
+from mjx_infant.model.engine import Engine, Observation, effort, pd_torque
 from mjx_infant.model.infant import Infant
 
 
-def make(infant: Infant, substeps: int, worlds: int = 1) -> Engine:
+def make(infant: Infant, substeps: int, worlds: int = 1, kind: str = "abs_work") -> Engine:
     m, mx, idx = infant.model, infant.mjx_model, infant.idx
     dt = float(m.opt.timestep)
     limit = jnp.asarray(m.actuator_ctrlrange[:, 1], jnp.float32)
@@ -30,7 +30,7 @@ def make(infant: Infant, substeps: int, worlds: int = 1) -> Engine:
             tau = pd_torque(kp, kd, target, q, qd, extra, limit)
             d = mjx.step(mx, d.replace(ctrl=tau))
             track = track + jnp.sum((q - target) ** 2) * dt
-            power = power + jnp.sum(jnp.abs(tau * qd)) * dt
+            power = power + effort(tau, qd, kind) * dt
             dist = dist + jnp.linalg.norm(d.qvel[:2]) * dt
             return (d, track, power, dist), None
 

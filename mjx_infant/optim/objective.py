@@ -8,12 +8,16 @@ Interpretation. The paper writes the progress term as beta * integral of |r_B| d
 would keep the robot still, so we read it as a reward: progress is the upper body's forward
 displacement and enters with a minus sign, so that minimising U moves forward. Each term is divided
 by a reference scale (config) so that the weights compare terms of similar size; the paper does not
-give its scales. The eye term (the bipedal stage's "raise the eyes") is a reward in the same way.
+give its scales. With `required_speed` set, progress is read as a required speed (Polet & Bertram
+2019 compare gaits at a speed they require): the displacement counts up to the speed times the
+episode's length, so a crawl at that speed or faster has only its tracking and power left to
+lower. The eye term (the bipedal stage's "raise the eyes") is a reward in the same way.
 A fall costs a finite penalty (so annealing can still rank fallen candidates by their other terms),
 and a non-finite rollout a larger one; its terms are finite by construction (see `control.rollout`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -29,14 +33,19 @@ class ObjectiveConfig:
     w: float = param(1.0, lo=0, lo_open=True, doc="eq. 20: alpha + beta = w, and the power weight")
     tracking_ref: float = param(0.5, lo=0, lo_open=True, doc="[rad^2 s] scale of the tracking term")
     progress_ref: float = param(0.1, lo=0, lo_open=True, doc="[m] scale of the forward displacement")
-    power_ref: float = param(50.0, lo=0, lo_open=True, doc="[J] scale of the actuator work")
+    power_ref: float = param(50.0, lo=0, lo_open=True,
+                             doc="[J] scale of the actuator work (of episode.effort's integral, in its units)")
+    required_speed: float = param(0.0, lo=0.0, hi=10.0,
+                                  doc="[m/s] progress as a required speed: the forward displacement counts up to "
+                                      "this speed times the episode's length; 0: displacement without a cap")
     eye_ref: float = param(0.3, lo=0, lo_open=True, doc="[m] scale of the eye height")
     fall_penalty: float = param(5.0, lo=0)
     nonfinite_penalty: float = param(50.0, lo=0)
 
 
 class Scales(NamedTuple):
-    """ObjectiveConfig's numbers (except w, which goes into `Weights`) as array leaves, for sweeps."""
+    """ObjectiveConfig's numbers (except w, which goes into `Weights`) as array leaves, for sweeps;
+    `required_speed` as the displacement it caps progress at (inf: no cap)."""
 
     tracking_ref: jax.Array
     progress_ref: jax.Array
@@ -44,10 +53,13 @@ class Scales(NamedTuple):
     eye_ref: jax.Array
     fall_penalty: jax.Array
     nonfinite_penalty: jax.Array
+    progress_cap: jax.Array  # [m]
 
 
-def scales(cfg: ObjectiveConfig) -> Scales:
-    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields))
+def scales(cfg: ObjectiveConfig, seconds: float) -> Scales:
+    """The scales for rollouts `seconds` long (the length sets the required speed's displacement)."""
+    cap = cfg.required_speed * seconds if cfg.required_speed > 0 else math.inf
+    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields[:-1]), progress_cap=jnp.float32(cap))
 
 
 class Weights(NamedTuple):
@@ -71,7 +83,7 @@ def parts(terms: Terms, wt: Weights, cfg: Scales) -> dict:
     population means (a fall fraction in `fell`), e.g. to see what each part weighs in a stage."""
     dtype = jnp.result_type(terms.tracking, jnp.float32)
     return {"tracking": wt.alpha * terms.tracking / cfg.tracking_ref,
-            "progress": -(wt.beta * terms.forward / cfg.progress_ref),
+            "progress": -(wt.beta * jnp.minimum(terms.forward, cfg.progress_cap) / cfg.progress_ref),
             "power": wt.w * terms.power / cfg.power_ref,
             "eye": -(wt.eye * terms.eye_height / cfg.eye_ref),
             "fall": cfg.fall_penalty * jnp.asarray(terms.fell).astype(dtype),
