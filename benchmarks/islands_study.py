@@ -10,8 +10,10 @@ the stage whose best first lay off the start's own pattern (by more than 1/16 cy
 contacts in the study's 10 s evaluation (Hildebrand's name, D, hind duty, stride CV, fall) and its
 common score against the study's `--compare` set, and its score on the landscape's footing
 (`mjx-infant landscape`'s: U under the efficient stage's weights without the eye term, 8 fresh
-rollouts of the training length on the landscape's keys), to set beside the landscape's cells. The
-share of seeds within 1/8 cycle of the optimum closes each arm.
+rollouts of the training length on the landscape's keys), to set beside the landscape's cells,
+with the same score of the best it held at the end of the `efficient` stage (whose weights the
+landscape uses: what the later stages, the bipedal one's eye term among them, cost the crawl). The
+share of seeds within 1/8 cycle of the optimum and the two scores' medians close each arm.
 """
 from __future__ import annotations
 
@@ -62,10 +64,11 @@ def main() -> None:
     table = Table(f"{out}: final bests against the optimum x = {ox:g}, y = {oy:g} (D {100 * (0.5 - oy) % 100:g} % "
                   "on the symmetrical line)" + (f"; the compared set scores {ref[0]['score']:.3f}" if ref else ""), "",
                   "| arm | seed | commanded x, y | nearest island | to optimum | off the start from | contacts "
-                  "| D % | hind duty % | stride CV | fell at s | score | vs compared | landscape's U |",
-                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|")
+                  "| D % | hind duty % | stride CV | fell at s | score | vs compared | landscape's U "
+                  "| landscape's U after `efficient` |",
+                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     cache = {}
-    near = {}
+    near, land_u = {}, {}
     for point in sorted((out / "points").iterdir()):
         summary = json.loads((point / "summary.json").read_text())
         names = (yaml.safe_load((point / "config.yaml").read_text()).get("anneal") or {}).get("islands") or []
@@ -83,15 +86,25 @@ def main() -> None:
         num = lambda key, fmt: "-" if r.get(key) is None else format(r[key], fmt)  # noqa: E731
         cfg = experiment.load(point / "config.yaml")
         footing = objective.weights(cfg.schedule.stages.efficient.alpha, 0.0, cfg.objective.w)
-        land = evaluation.score(cfg, experiment.space(cfg).load(point / "best_params.json"), footing,
-                                objective.scales(cfg.objective, cfg.episode.seconds), seed=1, cache=cache)
+        scales = objective.scales(cfg.objective, cfg.episode.seconds)
+        space = experiment.space(cfg)
+        land = evaluation.score(cfg, space.load(point / "best_params.json"), footing, scales, seed=1, cache=cache)
+        efficient = next((st for st in summary["stage_bests"] if st["stage"] == "efficient"), None)
+        land_e = None if efficient is None else evaluation.score(
+            cfg, space.from_json(efficient["best_params"], f"{point}/summary.json"), footing, scales, seed=1,
+            cache=cache)
+        land_u.setdefault(arm, []).append((land["score"], math.nan if land_e is None else land_e["score"]))
         table.row(f"| {arm} | {seed} | {best[0]:.2f}, {best[1]:.2f} | {island} | {d:.3f} | {off} | "
                   f"{r.get('hildebrand', r.get('gait', '-'))} | {num('diagonality_percent', '.0f')} | "
                   f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "
                   f"{num('fall_time_s', '.1f')} | {s.get('score', math.nan):.3f} | {vs} | "
-                  f"{land['score']:.3f} ± {land['score_sd']:.3f} |")
+                  f"{land['score']:.3f} ± {land['score_sd']:.3f} | "
+                  + ("-" if land_e is None else f"{land_e['score']:.3f} ± {land_e['score_sd']:.3f}") + " |")
     for arm, hits in near.items():
-        table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum.")
+        final, after = np.asarray(land_u[arm]).T
+        table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum; "
+                  f"landscape's U median {np.median(final):.3f} for the final bests, {np.nanmedian(after):.3f} for "
+                  f"the bests after `efficient` ({int(np.sum(after < final))} / {len(hits)} better there).")
     table.append_to(args.out)
 
 

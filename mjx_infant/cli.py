@@ -186,7 +186,7 @@ def cmd_landscape(args) -> int:
     from mjx_infant.analysis import landscape as report, sweep_summary
     from mjx_infant.jobs import landscape
 
-    shape = landscape.layout(args.grid, args.line)
+    shape = landscape.layout(args.grid, args.line, args.cells)
     if not args.report_only:
         code = landscape.run(args.config, args.out, shape, args.ratios, args.iterations, args.start,
                              args.overrides, args.searches, after_group=sweep_summary.write,
@@ -313,6 +313,8 @@ def main(argv: list[str] | None = None) -> int:
                                                           "(default 8, unless --line)")
     p.add_argument("--line", type=int, default=None, help="instead of the grid: the symmetrical-gait line in 1/LINE-"
                                                           "cycle steps of D, plus the pronk and the bound (e.g. 16)")
+    p.add_argument("--cells", nargs="+", default=[], metavar="NAME",
+                   help="with --line: only these of its cells, e.g. --cells d37.5 d43.75 d50 (default: all)")
     p.add_argument("--searches", type=int, default=1, help="independent gains searches per cell (seeds; default 1)")
     p.add_argument("--ratios", type=float, nargs="+", default=[0.5, 1.0, 2.0],
                    help="progress:power ratios relative to the config's calibrated scales (default 0.5 1 2)")

@@ -128,8 +128,23 @@ def test_line_cells_command_their_diagonality():
         landscape.line_cells(3)
     with pytest.raises(UsageError, match="--grid 8 and --line 16"):
         landscape.layout(8, 16)
-    assert landscape.layout(None, None) == {"grid": 8, "line": None}
-    assert landscape.layout(None, 16) == {"grid": None, "line": 16}
+    assert landscape.layout(None, None) == {"grid": 8, "line": None, "only": []}
+    assert landscape.layout(None, 16) == {"grid": None, "line": 16, "only": []}
+
+
+def test_cells_keep_only_the_named_cells_of_the_line_and_refuse_others_by_name(tmp_path):
+    assert [c["name"] for c in landscape.line_cells(16, ["d43.75", "pronk"])] == ["d43.75", "pronk"]
+    with pytest.raises(UsageError, match="--cells d40: not cells of --line 16"):
+        landscape.line_cells(16, ["d43.75", "d40"])
+    with pytest.raises(UsageError, match="--cells d50 needs --line"):
+        landscape.layout(8, None, ["d50"])
+    (tmp_path / "base.yaml").write_text("anneal: {population: 2}\nepisode: {seconds: 0.3}\n")
+    out = tmp_path / "ls"
+    landscape.plan(str(tmp_path / "base.yaml"), out, landscape.layout(None, 4, ["d25", "d50"]), [1.0], 2, "")
+    assert sorted(p.stem for p in (out / "starts").iterdir()) == ["d25", "d50"]
+    plan = landscape.read_plan(out)
+    assert [c["name"] for c in plan["cells"]] == ["d25", "d50"]
+    assert "--line 4 --cells d25 d50" in landscape.command(plan, out)
 
 
 def _contacts(per=(1.0, 1.0, 1.0, 1.0), cv=0.05, d=50.0, gait="trot"):

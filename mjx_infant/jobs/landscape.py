@@ -9,7 +9,8 @@ Every primary gait is such a pattern (`GAITS`). Swapping left and right maps (x,
 the body is left-right symmetric, so only x in [0, 1/2] is searched; the report fills the rest by
 the mirror. The line (`--line N`) is the symmetrical gaits x = 1/2 in 1/N-cycle steps of
 Hildebrand's D (`patterns.lags`' `d<D>`: y = 1/2 - D/100), its own mirror image, plus the pronk and
-the bound. `--searches K` gives each cell K independent searches (an axis over `anneal.seed`).
+the bound. `--searches K` gives each cell K independent searches (an axis over `anneal.seed`); `--cells NAME ...`
+keeps only the named cells of the line (e.g. the top few at a larger budget).
 `--start-set NAME=VALUE` changes one of the start's scalar parameters in every cell (`START_SET`:
 the torso's gains, the twist A_t and the torso oscillator's phase gamma_b), e.g. to map the
 landscape without the twist.
@@ -72,9 +73,10 @@ def cells(grid: int) -> list[dict]:
             for i in range(grid // 2 + 1) for j in range(grid)]
 
 
-def line_cells(line: int) -> list[dict]:
+def line_cells(line: int, only: list[str] = ()) -> list[dict]:
     """The symmetrical-gait line: cells d<D> for D = 100 k / line, k = 0..line-1, then the pronk and
-    the bound (the asymmetrical gaits in phase and in anti-phase fore to hind)."""
+    the bound (the asymmetrical gaits in phase and in anti-phase fore to hind); only the cells
+    named in `only` where it names any."""
     if line < 2 or line % 2:
         raise UsageError(f"--line {line}: an even number of steps per cycle (so that the trot, D 50, is a cell), "
                          "at least 2")
@@ -83,14 +85,23 @@ def line_cells(line: int) -> list[dict]:
         x, y = patterns.lags(name)
         out.append({"name": name, "x": x, "y": y, "d": float(name[1:]) if name.startswith("d") else None,
                     "gait": _named(x, y)})
-    return out
+    unknown = [n for n in only if n not in {c["name"] for c in out}]
+    if unknown:
+        raise UsageError(f"--cells {' '.join(unknown)}: not cells of --line {line}, whose cells are "
+                         f"{' '.join(c['name'] for c in out)}")
+    return [c for c in out if c["name"] in only] if only else out
 
 
-def layout(grid: int | None, line: int | None) -> dict:
-    """{"grid": G, "line": None} or {"grid": None, "line": N}: the grid unless --line, 8 by default."""
+def layout(grid: int | None, line: int | None, only: list[str] = ()) -> dict:
+    """{"grid": G, "line": None, "only": []} or {"grid": None, "line": N, "only": names}: the grid
+    unless --line, 8 by default; `only` (--cells) a subset of the line's cells."""
     if grid is not None and line is not None:
         raise UsageError(f"--grid {grid} and --line {line}: give one, the 2-D grid or the symmetrical line")
-    return {"grid": None, "line": line} if line is not None else {"grid": 8 if grid is None else grid, "line": None}
+    if only and line is None:
+        raise UsageError(f"--cells {' '.join(only)} needs --line: it keeps some of the line's cells")
+    if line is not None:
+        return {"grid": None, "line": line, "only": list(only)}
+    return {"grid": 8 if grid is None else grid, "line": None, "only": []}
 
 
 def commanded_d(x: float, y: float) -> float:
@@ -136,7 +147,7 @@ def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iteratio
     base = start_params(space, start, start_set)
     out.mkdir(parents=True, exist_ok=True)
     (out / "starts").mkdir(exist_ok=True)
-    cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"])
+    cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"], shape["only"])
     for c in cs:
         p = base._replace(gamma=jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype))
         (out / "starts" / f"{c['name']}.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
@@ -175,13 +186,14 @@ def read_plan(out: Path) -> dict:
     f = Path(out) / "landscape.json"
     if not f.is_file():
         raise UsageError(f"{out} is not a landscape folder: landscape.json is missing")
-    # landscapes planned before --line, --searches, --start-set
-    return {"line": None, "searches": 1, "start_set": {}, **json.loads(f.read_text())}
+    # landscapes planned before --line, --searches, --start-set, --cells
+    return {"line": None, "searches": 1, "start_set": {}, "only": [], **json.loads(f.read_text())}
 
 
 def command(plan: dict, out: str | Path) -> str:
     """The command that plans, resumes and reports the landscape of `plan` in `out`."""
     shape = ["--line", str(plan["line"])] if plan["line"] is not None else ["--grid", str(plan["grid"])]
+    shape += ["--cells", *plan["only"]] if plan["only"] else []
     return shlex.join(["mjx-infant", "landscape", plan["config"], "--out", str(out), *shape,
                        *(["--searches", str(plan["searches"])] if plan["searches"] > 1 else []),
                        "--ratios", *(f"{r:g}" for r in plan["ratios"]), "--iterations", str(plan["iterations"]),
