@@ -1,28 +1,33 @@
 """The ingredients' rows: what each landscape on the symmetrical line says about where the
 objective peaks, one row per landscape folder.
 
-    python benchmarks/ingredients.py LABEL=LANDSCAPE_DIR ... [--out FILE]
+    python benchmarks/ingredients.py LABEL=LANDSCAPE_DIR ... [--out FILE] [--json FILE]
 
 Each LANDSCAPE_DIR is a finished `mjx-infant landscape ... --line N --searches K` folder (its
 report written). Per row: the setting (the landscape's --set and --start-set beyond the first
-row's), the cycle and the nominal duty factor 1 - swing / period, the peak of the line by command
-(its D and U mean ± between-search SD), U(D = 50) - U(peak) with the standard error of that
-difference of means, the peak's searches' contacts (D and the share that follow the command), its
-measured hind duty factor, speed and Froude number v^2 / (g h), with h the hips' height in the
-crawl posture at rest, and the search's wall time (the sweep's, from each point's summary.json;
-– where only the report was kept).
+row's); the cycle and the nominal duty factor 1 - swing / period; the peak of the line by command
+(its D, U mean ± between-search SD); the line's second cell and U(D = 50), each as its difference
+from U(peak) ± the standard error of that difference of means; the peak's searches' contacts (D,
+and the share that follow the command); their measured hind duty factor; Cartmill, Lemelin &
+Schmitt's support-optimal D at their measured fore and hind duty (`hildebrand.support_optimal`: LS
+lateral couplets S_hind - 50, LS diagonal couplets 100 - S_fore, DS diagonal couplets S_hind; –
+where that D leaves its band); their speed and Froude number v^2 / (g h), with h the hips' height
+in the crawl posture at rest; and the search's wall time (the sweep's, from each point's
+summary.json; – where only the report was kept).
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from mjx_infant import experiment
+from mjx_infant.analysis import hildebrand
 from mjx_infant.jobs.runfolder import SweepFolder
 
 from _table import Table
@@ -67,20 +72,29 @@ def row(label: str, folder: Path, base_settings: set[str]) -> tuple[str, dict]:
     pk = cells[peak["cell"]]
     n = len(pk["scores"])
     se = math.sqrt((pk["sd"] ** 2 + trot["sd"] ** 2) / n)
+    line_cells = sorted((c for c in summ["cells"] if abs(c["x"] - 0.5) < 1e-9), key=lambda c: c["mean"])
+    second = line_cells[1]
+    se2 = math.sqrt((pk["sd"] ** 2 + second["sd"] ** 2) / n)
     pts = [p for p in scores["points"] if p["cell"] == peak["cell"]]
     duty = [p["hind_duty_percent"] for p in pts if p["hind_duty_percent"] is not None]
+    fore = [100 * np.mean(p["duty_factor"][:2]) for p in pts if None not in p["duty_factor"][:2]]
+    optimal = {k: float(v) for k, v in hildebrand.support_optimal(
+        np.median(duty) if duty else math.nan, np.median(fore) if fore else math.nan).items()}
     speeds = [p["speed"] for p in pts if p.get("speed") is not None]
     h = hip_height(cfg)
     v = float(np.mean(speeds)) if speeds else math.nan
     nominal = 1.0 - cfg.cpg.swing_duration / cfg.cpg.period
     d_contacts = ", ".join("–" if d is None else f"{d:.0f}" for d in peak["contacts_d"])
     line = (f"| {label} | {'; '.join(own)} | {cfg.cpg.period:g} | {nominal:.2f} | {peak['d_commanded']:g} | "
-            f"{peak['mean']:.2f} ± {peak['sd']:.2f} | {trot['mean'] - peak['mean']:.2f} ± {se:.2f} | {d_contacts} | "
-            f"{pk['follows']:.2f} | {_num(np.median(duty) if duty else math.nan, 0)} | {_num(v, 3)} | {_num(v * v / (G * h), 3)} | "
+            f"{peak['mean']:.2f} ± {peak['sd']:.2f} | D {second['d_commanded']:g}: {second['mean'] - peak['mean']:.2f} ± "
+            f"{se2:.2f} | {trot['mean'] - peak['mean']:.2f} ± {se:.2f} | {d_contacts} | "
+            f"{pk['follows']:.2f} | {_num(np.median(duty) if duty else math.nan, 0)} | {' / '.join(_num(v, 0) for v in optimal.values())} | {_num(v, 3)} | {_num(v * v / (G * h), 3)} | "
             f"{'–' if wall is None else f'{wall / 60:.1f}'} |")
     return line, {"label": label, "folder": str(folder), "settings": own, "period": cfg.cpg.period,
-                  "nominal_duty": nominal, "peak": peak, "trot_gap": trot["mean"] - peak["mean"], "trot_gap_se": se,
-                  "hind_duty_percent": duty, "speed": v if speeds else None, "hip_height": h,
+                  "nominal_duty": nominal, "peak": peak, "second": {"cell": second["cell"], "gap": second["mean"] - peak["mean"],
+                                                            "gap_se": se2}, "trot_gap": trot["mean"] - peak["mean"], "trot_gap_se": se,
+                  "hind_duty_percent": duty, "fore_duty_percent": fore,
+                  "support_optimal_d": {k: None if math.isnan(v) else v for k, v in optimal.items()}, "speed": v if speeds else None, "hip_height": h,
                   "froude": v * v / (G * h) if speeds else None,
                   "wall_s": wall, "ranking": summ["ranking"]}
 
@@ -97,10 +111,11 @@ def main() -> None:
     first = json.loads((Path(pairs[0][1]) / "landscape.json").read_text())
     base = set(f"--set {o}" for o in first["overrides"]) | {f"--start-set {k}={v:g}"
                                                            for k, v in first.get("start_set", {}).items()}
-    t = Table("| row | setting | cycle [s] | nominal duty | peak D by command [%] | U(peak) ± SD | "
-              "U(D 50) − U(peak) ± SE | peak's contacts' D [%] | follows | hind duty [%] | speed [m/s] | "
-              "Froude | search wall [min] |",
-              "|---|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|")
+    t = Table(f"`python benchmarks/ingredients.py {' '.join(sys.argv[1:])}`", "",
+              "| row | setting | cycle [s] | nominal duty | peak D by command [%] | U(peak) ± SD | "
+              "the line's second: its U − U(peak) ± SE | U(D 50) − U(peak) ± SE | peak's contacts' D [%] | follows | hind duty [%] | "
+              "support-optimal D: LS LC / LS DC / DS DC [%] | speed [m/s] | Froude | search wall [min] |",
+              "|---|---|---:|---:|---:|---:|---|---:|---|---:|---:|---|---:|---:|---:|")
     out = []
     for label, folder in pairs:
         line, data = row(label, Path(folder), base)

@@ -12,7 +12,9 @@ common score against the study's `--compare` set, and its score on the landscape
 (`mjx-infant landscape`'s: U under the efficient stage's weights without the eye term, 8 fresh
 rollouts of the training length on the landscape's keys), to set beside the landscape's cells,
 with the same score of the best it held at the end of the `efficient` stage (whose weights the
-landscape uses: what the later stages, the bipedal one's eye term among them, cost the crawl). The
+landscape uses: what the later stages, the bipedal one's eye term among them, cost the crawl), and,
+where `mjx-infant analyze` ran on the point before the export, each knee's mean clearance in swing
+over that re-simulation (gait_metrics.json; "-" for a knee without a whole stride). The
 share of seeds within 1/8 cycle of the optimum and the two scores' medians close each arm.
 """
 from __future__ import annotations
@@ -49,6 +51,15 @@ def gap(a: np.ndarray, x: float, y: float) -> float:
     return float(np.max(circ(a[:2], [x, y])))
 
 
+def knees(point: Path) -> str:
+    """Each knee's mean swing clearance [mm] from the point's `analyze` output, '-' without one."""
+    f = point / "gait_metrics.json"
+    if not f.is_file():
+        return "-"
+    clear = json.loads(f.read_text())["best"]["knee_clearance_mm"]
+    return ", ".join("-" if clear[leg]["mean"] is None else f"{clear[leg]['mean']:.0f}" for leg in ("left_leg", "right_leg"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("export")
@@ -65,8 +76,8 @@ def main() -> None:
                   "on the symmetrical line)" + (f"; the compared set scores {ref[0]['score']:.3f}" if ref else ""), "",
                   "| arm | seed | commanded x, y | nearest island | to optimum | off the start from | contacts "
                   "| D % | hind duty % | stride CV | fell at s | score | vs compared | landscape's U "
-                  "| landscape's U after `efficient` |",
-                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+                  "| landscape's U after `efficient` | knee clearance L, R [mm] |",
+                  "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     cache = {}
     near, land_u = {}, {}
     for point in sorted((out / "points").iterdir()):
@@ -99,7 +110,8 @@ def main() -> None:
                   f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "
                   f"{num('fall_time_s', '.1f')} | {s.get('score', math.nan):.3f} | {vs} | "
                   f"{land['score']:.3f} ± {land['score_sd']:.3f} | "
-                  + ("-" if land_e is None else f"{land_e['score']:.3f} ± {land_e['score_sd']:.3f}") + " |")
+                  + ("-" if land_e is None else f"{land_e['score']:.3f} ± {land_e['score_sd']:.3f}")
+                  + f" | {knees(point)} |")
     for arm, hits in near.items():
         final, after = np.asarray(land_u[arm]).T
         table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum; "
