@@ -87,12 +87,12 @@ def row(label: str, folder: Path, base_settings: set[str]) -> tuple[str, dict]:
     d_contacts = ", ".join("–" if d is None else f"{d:.0f}" for d in peak["contacts_d"])
     line = (f"| {label} | {'; '.join(own)} | {cfg.cpg.period:g} | {nominal:.2f} | {peak['d_commanded']:g} | "
             f"{peak['mean']:.2f} ± {peak['sd']:.2f} | D {second['d_commanded']:g}: {second['mean'] - peak['mean']:.2f} ± "
-            f"{se2:.2f} | {trot['mean'] - peak['mean']:.2f} ± {se:.2f} | {d_contacts} | "
+            f"{se2:.2f} | {peak['trot_gap']:.2f} ± {se:.2f} | {d_contacts} | "
             f"{pk['follows']:.2f} | {_num(np.median(duty) if duty else math.nan, 0)} | {' / '.join(_num(v, 0) for v in optimal.values())} | {_num(v, 3)} | {_num(v * v / (G * h), 3)} | "
             f"{'–' if wall is None else f'{wall / 60:.1f}'} |")
     return line, {"label": label, "folder": str(folder), "settings": own, "period": cfg.cpg.period,
                   "nominal_duty": nominal, "peak": peak, "second": {"cell": second["cell"], "gap": second["mean"] - peak["mean"],
-                                                            "gap_se": se2}, "trot_gap": trot["mean"] - peak["mean"], "trot_gap_se": se,
+                                                            "gap_se": se2}, "trot_gap": peak["trot_gap"], "trot_gap_se": se,
                   "hind_duty_percent": duty, "fore_duty_percent": fore,
                   "support_optimal_d": {k: None if math.isnan(v) else v for k, v in optimal.items()}, "speed": v if speeds else None, "hip_height": h,
                   "froude": v * v / (G * h) if speeds else None,

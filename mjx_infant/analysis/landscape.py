@@ -7,12 +7,13 @@ progress:power ratio, `jobs.landscape`), its final best is
   best it held at half the budget (iteration iterations/2 - 1 of its metrics.jsonl), on the same keys;
 - watched: one rollout of `seconds` with traces, whose contacts the gait analysis reads: the lag
   of each limb's touch-down after the left arm's, Hildebrand's D, the duty factors, touch-downs
-  per limb per pacemaker cycle, the gait's name and the forward speed (m/s over the rollout). A point is "as commanded" when every lag is
-  within `analysis.phase_tol` of the commanded one and every limb touches down once per cycle
-  (0.8-1.25 per cycle); tuned gains can make a limb land twice, or at another phase. It "follows
-  the command" (the stricter rule the line's report counts) when every limb lands
-  within `FOLLOW_PER_CYCLE` of once per cycle, every stride-period CV is below `FOLLOW_CV` and the
-  contacts' D is within `FOLLOW_D` of the commanded D (`departure` says which part fails).
+  per limb per pacemaker cycle, the gait's name and the forward speed (m/s over the rollout). A
+  point is "as commanded" when every lag is within `analysis.phase_tol` of the commanded one and
+  every limb touches down once per cycle (0.8-1.25 per cycle); tuned gains can make a limb land
+  twice, or at another phase. It "follows the command" (the stricter rule the line's report
+  counts) when every limb lands within `FOLLOW_PER_CYCLE` of once per cycle, every stride-period
+  CV is below `FOLLOW_CV` and the contacts' D is within `FOLLOW_D` of the commanded D
+  (`departure` says which part fails).
 
 `summarise` pools the searches of each cell: the mean score and the between-search SD at full and
 at half budget, the cells ranked by each, the peak of the symmetrical gaits (x = 1/2) by command
