@@ -211,3 +211,56 @@ def test_migration_gives_each_islands_worst_member_the_best_gains_and_keeps_its_
     first = annealer.tell(*annealer.ask(state._replace(iteration=jnp.asarray(0, jnp.int32)), params), never, params,
                           Step(restart=True, cool=False))
     np.testing.assert_array_equal(np.asarray(first.x), np.asarray(x0))  # not at the run's first stage
+
+
+def test_a_merging_stage_gives_every_island_the_best_islands_states():
+    """At a merging stage's start (`Step.merge`) every island takes, member for member, the states
+    of the island holding the lowest standing current cost (its best stays its own); where every
+    island fell none moves, and a restart without merge moves only an island that fell."""
+    from mjx_infant.optim.strategy import Found, Step
+    from mjx_infant.optim.walkers import Walkers
+
+    annealer = Walkers(pop_size=6, num_dims=2, circular=(0,), islands=3)
+    params = annealer.default_params()
+    x0 = jnp.asarray([[0.1, 0.2], [0.1, 0.3], [0.5, 0.4], [0.5, 0.5], [0.7, 0.6], [0.7, 0.7]])
+    f0 = jnp.asarray([1.0, 2.0, 0.5, 3.0, 0.2, 5.0])  # member 4 (island 2) is lowest, but it fell
+    standing = jnp.asarray([True, True, True, True, False, False])
+    state = annealer.init(jax.random.key(0), x0, f0, params)._replace(iteration=jnp.asarray(5, jnp.int32))
+    never = Found(jnp.full(6, jnp.inf), standing=standing)  # every proposal rejected
+    s, x = annealer.ask(state, params)
+    merged = annealer.tell(s, x, never, params, Step(restart=True, cool=False, merge=True))
+    np.testing.assert_array_equal(np.asarray(merged.x), np.asarray(x0)[[2, 3, 2, 3, 2, 3]])
+    np.testing.assert_array_equal(np.asarray(merged.f), np.asarray(f0)[[2, 3, 2, 3, 2, 3]])
+    np.testing.assert_array_equal(np.asarray(merged.best_x), np.asarray(x0))
+    rescued = annealer.tell(s, x, never, params, Step(restart=True, cool=False))
+    np.testing.assert_array_equal(np.asarray(rescued.x), np.asarray(x0)[[0, 1, 2, 3, 2, 3]])  # island 2 fell
+    fallen = annealer.tell(s, x, never._replace(standing=jnp.zeros(6, bool)), params,
+                           Step(restart=True, cool=False, merge=True))
+    np.testing.assert_array_equal(np.asarray(fallen.x), np.asarray(x0))
+    first = annealer.tell(*annealer.ask(state._replace(iteration=jnp.asarray(0, jnp.int32)), params), never, params,
+                          Step(restart=True, cool=False, merge=True))
+    np.testing.assert_array_equal(np.asarray(first.x), np.asarray(x0))  # not at the run's first iteration
+
+
+def test_merged_islands_all_tune_the_winning_pattern(infant, monkeypatch):
+    """On the two-basin cost, islands [start, trot] merged at the second stage's start end with
+    every member on the trot (the better basin once tuned) and below the pronk's best; unmerged,
+    the start's island keeps its members on the pronk. 4 seeds each, one vmapped program."""
+    base = [f"anneal.population={P}", "anneal.best_evals=2", "schedule.order=[efficient, bipedal]",
+            "schedule.stages.efficient.iterations=60", "schedule.stages.bipedal.iterations=20",
+            "schedule.stages.bipedal.eye=0", "anneal.islands=[start, trot]"]
+    sp = experiment.space(experiment.load(None, base))
+    limbs = np.asarray(anneal.circle(sp)[0][:4])
+    monkeypatch.setattr(development.rollout, "make_rollout", _two_basins(sp))
+    out = {}
+    for merge in (True, False):
+        group = [experiment.load(None, [*base, f"anneal.seed={s}", f"schedule.stages.bipedal.merge={merge}"])
+                 for s in range(4)]
+        dev = experiment.make_run(group[0], infant, chunk=80)
+        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
+        state, _ = jax.jit(jax.vmap(dev.chunk))(jax.jit(jax.vmap(dev.init))(kn), kn)
+        out[merge] = np.asarray(state.search.x), np.asarray(state.search.f)
+    x, f = out[True]
+    assert np.all(_near(_lags(x, limbs), "trot")) and np.all(f < 0.9), (f, _lags(x, limbs))
+    x, _ = out[False]
+    assert np.all(_near(_lags(x[:, :P // 2], limbs), "pronk")), _lags(x, limbs)

@@ -33,6 +33,21 @@ def test_stages_at_their_breakpoints(quick):
     assert [float(s.at(i).eye) for i in (0, 5, 10, 15)] == [0.0, 0.0, 0.0, 1.0]
 
 
+@pytest.mark.parametrize("order, merging, expected", [
+    ("[tones, primitive, efficient, bipedal]", "efficient", [10]),
+    ("[tones, primitive, efficient, bipedal]", "tones", []),  # the run's first stage has nothing to merge
+    ("[efficient, tones]", "efficient", []),
+    ("[primitive, efficient, bipedal]", "bipedal", [10]),
+])
+def test_a_stage_merges_the_islands_at_its_start_only(order, merging, expected):
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml", [f"schedule.order={order}", *[
+        f"schedule.stages.{s}.iterations=5" for s in schedule.STAGES], f"schedule.stages.{merging}.merge=true"])
+    table = schedule.make(cfg.schedule, params.space(cfg.params)).table
+    assert np.flatnonzero(table.merge).tolist() == expected
+    assert not np.any(schedule.make(experiment.load(ROOT / "configs" / "quick.yaml").schedule,
+                                    params.space(cfg.params)).table.merge)  # off by default
+
+
 def test_tones_stage_unfreezes_neck_trunk_hips_arms_legs_in_turn(quick):
     _, sp, s = quick
     groups = ["neck", "trunk", "hips", "arms", "legs"]

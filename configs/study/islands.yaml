@@ -5,7 +5,7 @@
 # the project's one untrained start (the middle of every bound), and each seed's own random
 # untrained start (phases uniform, gains in the top half of their bounds, falling within 2 s).
 # Run:    mjx-infant sweep configs/study/islands.yaml --sweep-dir runs/study-islands
-# Report: mjx-infant study runs/study-islands --compare configs/params/diagonal.json --export results/islands
+# Report: mjx-infant study runs/study-islands --compare configs/params/diagonal.json --reference given --export results/islands
 base: base.yaml
 set: {anneal.islands: [start, trot, ls_walk, ds_walk]}
 axes:

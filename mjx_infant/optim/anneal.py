@@ -253,15 +253,16 @@ class Annealer(Strategy):
         """(P,) each member's island's mean of `a`."""
         return self._each(jnp.mean(self.grouped(a), axis=1))
 
-    def _migrate(self, down: jax.Array, f: jax.Array) -> jax.Array:
+    def _migrate(self, down: jax.Array, f: jax.Array, merge: jax.Array) -> jax.Array:
         """(P,) the member whose state each member takes at a stage's start: an island whose every
-        current point fell takes, member for member, the states of the island whose best current
-        point is lowest among those with one standing (none moves where every island fell)."""
+        current point fell (every island, where `merge`) takes, member for member, the states of
+        the island whose best current point is lowest among those with one standing (none moves
+        where every island fell)."""
         m = self.pop_size // self.islands
         dead = jnp.all(self.grouped(down), axis=1)  # (I,)
         score = jnp.min(jnp.where(self.grouped(down) | ~jnp.isfinite(self.grouped(f)), jnp.inf, self.grouped(f)), axis=1)
         donor = jnp.argmin(score)
-        source = jnp.where(dead & ~jnp.all(dead), donor, jnp.arange(self.islands))
+        source = jnp.where((dead | merge) & ~jnp.all(dead), donor, jnp.arange(self.islands))
         return self.ungrouped(source[:, None] * m + jnp.arange(m)[None, :])
 
     def _share_gains(self, x: jax.Array, f: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -375,7 +376,8 @@ class Annealer(Strategy):
 
         `step.restart`: set T from this iteration's uphill moves `result.df` ((P,); None: f - the
         current f) before the Metropolis test, and let every island whose current points all fell
-        take the best island's states after it (after the run's first iteration). `step.cool`: a
+        (every island, with `step.merge`) take the best island's states after it (after the run's
+        first iteration). `step.cool`: a
         temperature step after it, by `params.cooling` or, with `params.ess`, as far as
         `ess_cooling` allows, down to `step.floor` of the stage's start temperature.
         `result.valid` ((P,) bool; None: all): the proposals that did not fall;
@@ -422,7 +424,7 @@ class Annealer(Strategy):
         temperature = jnp.where(jnp.asarray(cool, bool), self._cooled(state, f, params, step.floor),
                                 state.temperature).astype(dtype)
         if self.islands > 1:
-            moved = self._migrate(down, f)
+            moved = self._migrate(down, f, jnp.asarray(step.merge, bool))
             moved = jnp.where(jnp.asarray(restart, bool) & (state.iteration > 0), moved, jnp.arange(self.pop_size))
             x, f, sigma, aux = _take(moved, x, f, sigma, aux)
             down = down[moved]

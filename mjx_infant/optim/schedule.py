@@ -37,6 +37,9 @@ class StageConfig:
     groups: tuple[str, ...] = param(("gains:neck", "gains:trunk", "gains:hips", "gains:arms", "gains:legs",
                                      "gamma", "twist"), doc="parameter groups that tune")
     sequential: bool = param(False, doc="unfreeze `groups` one after another within the stage")
+    merge: bool = param(False, doc="anneal.islands: at this stage's start every island takes the states of the "
+                                   "island holding the lowest standing cost, so that all members tune the "
+                                   "winning pattern's gains from here on (no effect on the run's first stage)")
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,7 @@ class StageRow(NamedTuple):
     stage_start: jax.Array  # bool: first iteration of a stage (the run's first included)
     stage_iteration: jax.Array  # iterations of this stage before this one
     stage_length: jax.Array  # the stage's iterations
+    merge: jax.Array  # bool: a stage that merges the islands starts at this iteration (after the run's first)
 
 
 def lookup(table: StageRow, iteration) -> StageRow:
@@ -128,5 +132,6 @@ def make(cfg: ScheduleConfig, space: Space) -> Schedule:
                   reflex=np.asarray([float(st.reflex) for st in stages], np.float32)[stage],
                   mask=masks, stage_start=np.isin(its, np.concatenate([[0], ends[:-1]])),
                   stage_iteration=(its - np.concatenate([[0], ends[:-1]])[stage]).astype(np.int32),
-                  stage_length=np.asarray([st.iterations for st in stages], np.int32)[stage])
+                  stage_length=np.asarray([st.iterations for st in stages], np.int32)[stage],
+                  merge=np.isin(its, ends[:-1][np.asarray([st.merge for st in stages[1:]], bool)]))
     return Schedule(order=tuple(cfg.order), table=table)

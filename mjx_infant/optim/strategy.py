@@ -32,6 +32,7 @@ class Step(NamedTuple):
     restart: Any = False  # () bool: a stage starts at this iteration
     cool: Any = True  # () bool: a temperature step follows the Metropolis test
     floor: Any = 0.0  # () the lowest temperature of this stage, as a share of its start temperature
+    merge: Any = False  # () bool: every island takes the best island's states (a stage's start; islands only)
 
 
 class Found(NamedTuple):
