@@ -377,9 +377,9 @@ class Annealer(Strategy):
         `step.restart`: set T from this iteration's uphill moves `result.df` ((P,); None: f - the
         current f) before the Metropolis test, and let every island whose current points all fell
         (every island, with `step.merge`) take the best island's states after it (after the run's
-        first iteration). `step.cool`: a
-        temperature step after it, by `params.cooling` or, with `params.ess`, as far as
-        `ess_cooling` allows, down to `step.floor` of the stage's start temperature.
+        first iteration). `step.cool`: a temperature step after it, by `params.cooling` or, with
+        `params.ess`, as far as `ess_cooling` allows, down to `step.floor` of the stage's start
+        temperature.
         `result.valid` ((P,) bool; None: all): the proposals that did not fall;
         `result.standing` ((P,) bool; None: all): the current points that did not fall, so that a
         proposal that is not valid from a standing point counts as a step that fell.
