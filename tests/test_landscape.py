@@ -98,7 +98,11 @@ def test_tiny_landscape_runs_reports_and_refuses_other_settings(tmp_path, capsys
     cells = {c["name"]: c for c in plan["cells"]}
     assert cells["ra1-rl0"]["gait"] == "trot" and cells["ra0-rl1"]["gait"] == "bound"
     start = json.loads((out / "starts" / "ra1-rl0.json").read_text())
-    np.testing.assert_allclose(list(start["gamma"].values()), landscape.gamma(0.5, 0.0), atol=1e-6)
+    # the default start is the middle of every bound (all phases pi): the cell counts its footfalls from its
+    # left arm, so the torso stays in phase with it
+    g = np.asarray(list(start["gamma"].values()))
+    assert g[0] == pytest.approx(math.pi) and start["gamma_b"] == pytest.approx(math.pi)
+    np.testing.assert_allclose(np.mod(g - g[0], 2 * math.pi), landscape.gamma(0.5, 0.0), atol=1e-6)
     md = (out / "landscape.md").read_text()
     assert "### progress:power ratio 3 × calibrated" in md and (out / "landscape.png").is_file()
     other = ["landscape", str(tmp_path / "base.yaml"), "--out", str(out), "--grid", "4", "--ratios", "1", "3",

@@ -17,7 +17,8 @@ landscape without the twist.
 
 Phases and footfalls: phi_i = phi_pace + gamma_i and a limb touches down at phi_i = 0, so a
 footfall at phase f of the pacemaker's cycle needs gamma_i = -2 pi f (a larger gamma lands
-earlier).
+earlier). A cell's footfalls count from the start's own left arm (gamma_LA stays the start's, the
+others follow it), so that the torso oscillator's gamma_b keeps its phase relative to the limbs.
 
 The landscape folder:
 
@@ -149,7 +150,10 @@ def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iteratio
     (out / "starts").mkdir(exist_ok=True)
     cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"], shape["only"])
     for c in cs:
-        p = base._replace(gamma=jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype))
+        # the cell's footfalls after the start's own left arm, so that the torso oscillator keeps its
+        # phase relative to the limbs (as the islands seed them); the same as LA = 0 from the hand-set start
+        p = base._replace(gamma=jnp.mod(base.gamma[0] + jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype),
+                                        2 * jnp.pi))
         (out / "starts" / f"{c['name']}.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
     gains = [f"gains:{g}" for g in DEV_GROUPS]
     chunk = max(d for d in range(1, cfg.run.chunk + 1) if iterations % d == 0)  # the schedule's total is its multiple
