@@ -88,7 +88,7 @@ def row(label: str, folder: Path, base_settings: set[str]) -> tuple[str, dict]:
     line = (f"| {label} | {'; '.join(own)} | {cfg.cpg.period:g} | {nominal:.2f} | {peak['d_commanded']:g} | "
             f"{peak['mean']:.2f} ± {peak['sd']:.2f} | D {second['d_commanded']:g}: {second['mean'] - peak['mean']:.2f} ± "
             f"{se2:.2f} | {peak['trot_gap']:.2f} ± {se:.2f} | {d_contacts} | "
-            f"{pk['follows']:.2f} | {_num(np.median(duty) if duty else math.nan, 0)} | {' / '.join(_num(v, 0) for v in optimal.values())} | {_num(v, 3)} | {_num(v * v / (G * h), 3)} | "
+            f"{pk['follows']:.2f} | {_num(np.median(duty) if duty else math.nan, 0)} | {' / '.join(_num(d, 0) for d in optimal.values())} | {_num(v, 3)} | {_num(v * v / (G * h), 3)} | "
             f"{'–' if wall is None else f'{wall / 60:.1f}'} |")
     return line, {"label": label, "folder": str(folder), "settings": own, "period": cfg.cpg.period,
                   "nominal_duty": nominal, "peak": peak, "second": {"cell": second["cell"], "gap": second["mean"] - peak["mean"],
