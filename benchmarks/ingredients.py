@@ -28,6 +28,7 @@ import numpy as np
 
 from mjx_infant import experiment
 from mjx_infant.analysis import hildebrand
+from mjx_infant.analysis.landscape import on_line
 from mjx_infant.jobs.runfolder import SweepFolder
 
 from _table import Table
@@ -68,11 +69,11 @@ def row(label: str, folder: Path, base_settings: set[str]) -> tuple[str, dict]:
     own = [s for s in settings if s not in base_settings] or ["(the project's settings)"]
     peak = summ["peak"]
     cells = {c["cell"]: c for c in summ["cells"]}
-    trot = next(c for c in summ["cells"] if abs(c["d_commanded"] - 50.0) < 1e-9 and abs(c["x"] - 0.5) < 1e-9)
+    trot = next(c for c in summ["cells"] if abs(c["d_commanded"] - 50.0) < 1e-9 and on_line(c))
     pk = cells[peak["cell"]]
     n = len(pk["scores"])
     se = math.sqrt((pk["sd"] ** 2 + trot["sd"] ** 2) / n)
-    line_cells = sorted((c for c in summ["cells"] if abs(c["x"] - 0.5) < 1e-9), key=lambda c: c["mean"])
+    line_cells = sorted(filter(on_line, summ["cells"]), key=lambda c: c["mean"])
     second = line_cells[1]
     se2 = math.sqrt((pk["sd"] ** 2 + second["sd"] ** 2) / n)
     pts = [p for p in scores["points"] if p["cell"] == peak["cell"]]

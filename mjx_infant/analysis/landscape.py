@@ -165,7 +165,7 @@ def summarise(rows: list[dict]) -> dict:
         halves = all(c["mean_half"] is not None for c in cells)
         ranking_half = [c["cell"] for c in sorted(cells, key=lambda c: c["mean_half"])] if halves else None
         by_name = {c["cell"]: c for c in cells}
-        line = [c for c in cells if abs(c["x"] - 0.5) < 1e-9]
+        line = [c for c in cells if on_line(c)]
         peak = None
         if line:
             best = min(line, key=lambda c: c["mean"])
@@ -191,7 +191,8 @@ def _pm(mean, sd) -> str:
     return "–" if mean is None else f"{mean:.2f}" + ("" if sd is None else f" ± {sd:.2f}")
 
 
-def _on_line(c) -> bool:
+def on_line(c) -> bool:
+    """Whether a cell lies on the symmetrical-gait line (x = RA - LA = 1/2)."""
     return abs(c["x"] - 0.5) < 1e-9
 
 
@@ -248,7 +249,7 @@ def _summary_section(summ: dict, ratio: str, iterations: int) -> list[str]:
                          "the commanded D.")
         lines.append(f"{dep.count(None)} of the peak cell's {n} searches follow the command.")
     winner = by_name[summ["winner"]]
-    if not _on_line(winner):
+    if not on_line(winner):
         lines.append(f"The best cell overall is {winner['cell']} ({winner['named'] or 'unnamed'}, "
                      f"U {_pm(winner['mean'], winner['sd'])}), off the symmetrical line.")
     return lines + [""]
@@ -330,11 +331,11 @@ def _line_figure(path: Path, summary: dict, ratios: list[str]) -> None:
     the cells off the line (pronk, bound) as their own markers to its right."""
     plt = figures.pyplot()
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
-    off_names = [c["cell"] for c in summary[ratios[0]]["cells"] if not _on_line(c)]
+    off_names = [c["cell"] for c in summary[ratios[0]]["cells"] if not on_line(c)]
     off_x = {n: 100.0 + 10.0 * (k + 1) for k, n in enumerate(off_names)}
     for k, ratio in enumerate(ratios):
         cells = summary[ratio]["cells"]
-        line = sorted((c for c in cells if _on_line(c)), key=lambda c: c["d_commanded"])
+        line = sorted((c for c in cells if on_line(c)), key=lambda c: c["d_commanded"])
         color = f"C{k}"
         d = np.array([c["d_commanded"] for c in line])
         m = np.array([c["mean"] for c in line])
@@ -345,7 +346,7 @@ def _line_figure(path: Path, summary: dict, ratios: list[str]) -> None:
                     label=f"ratio {ratio[1:]}: at half budget")
         astray = np.array([c["follows"] < 0.5 for c in line], bool)
         ax.scatter(d[astray], m[astray], s=36, facecolor="white", ec=color, zorder=4)
-        for c, marker in zip((c for c in cells if not _on_line(c)), "s^vD"):
+        for c, marker in zip((c for c in cells if not on_line(c)), "s^vD"):
             ax.errorbar(off_x[c["cell"]], c["mean"], yerr=c["sd"] or 0.0, color=color, marker=marker, ms=7,
                         capsize=3, mfc="white" if c["follows"] < 0.5 else color)
     ax.set_xticks([*range(0, 101, 25), *off_x.values()], [*(str(v) for v in range(0, 101, 25)), *off_x])
