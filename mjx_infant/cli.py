@@ -361,6 +361,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"mjx-infant: error: out of memory ({first[:200]}); lower anneal.population, episode.seconds or the "
               "points per sweep group", file=sys.stderr)
         return 2
+    finally:
+        interrupts.forget_unhandled()  # the status returned here is the process's, even under `python -m`
 
 
 def _out_of_memory(e: BaseException) -> bool:

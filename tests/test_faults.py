@@ -402,6 +402,23 @@ def test_a_sweep_killed_at_random_moments_resumes_bit_for_bit(tmp_path, cache):
         assert (a / "best_params.json").read_text() == (b / "best_params.json").read_text()
 
 
+@pytest.mark.parametrize("forget", [True, False])
+def test_ctrl_c_inside_an_exec_while_starting_still_exits_130(tmp_path, forget):
+    """A Ctrl-C that lands in an `exec` of a string (dataclasses' methods, built while jax imports)
+    leaves CPython's mark of an unhandled one, and `python -m` then ends by SIGINT (-2) whatever
+    the CLI returned; the control without the CLI's clearing shows the mark is really there."""
+    (tmp_path / "ctrl_c_in_exec.py").write_text(
+        "import sys\n"
+        "from mjx_infant import cli\n"
+        "cli._own_process = lambda: exec('raise KeyboardInterrupt')\n"
+        f"{'' if forget else 'cli.interrupts.forget_unhandled = lambda: None'}\n"
+        "sys.exit(cli.main(['develop', 'configs/quick.yaml']))\n")
+    out = subprocess.run([sys.executable, "-m", "ctrl_c_in_exec"], cwd=tmp_path, capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    assert out.returncode == (130 if forget else -signal.SIGINT), out.stderr[-2000:]
+    assert out.stderr.strip().splitlines()[-1] == "mjx-infant: interrupted; what the job had saved stays"
+
+
 @pytest.mark.parametrize("when", ["during the imports", "twice while it runs"])
 def test_ctrl_c_at_any_moment_is_one_line_and_the_run_resumes(reference, tmp_path, cache, when):
     run = tmp_path / "run"

@@ -23,6 +23,14 @@ def _unraisable(hook):
     return quiet
 
 
+def forget_unhandled() -> None:
+    """Clears CPython's record of a KeyboardInterrupt that left an `exec` of a string (dataclasses
+    builds its methods so, while jax imports). Under `python -m` the interpreter would otherwise
+    end by killing itself with SIGINT after the CLI had handled the Ctrl-C and returned 130. Every
+    `exec` of a string clears that record before it runs; this one only does that."""
+    exec("pass")
+
+
 def install() -> None:
     signal.signal(signal.SIGINT, _handle)
     sys.unraisablehook = _unraisable(sys.unraisablehook)
