@@ -20,16 +20,20 @@ def _lags(x, limbs):
 
 
 def _near(lags, pattern, tol=0.1):
-    d = np.abs(np.mod(lags - np.asarray(patterns.footfalls(*patterns.GAITS[pattern])[1:]) + 0.5, 1.0) - 0.5)
+    d = np.abs(np.mod(lags - np.asarray(patterns.footfalls(*patterns.lags(pattern))[1:]) + 0.5, 1.0) - 0.5)
     return np.all(d < tol, axis=-1)
 
 
-def _two_basins(space):
-    """make_rollout's stand-in: the start's in-phase pattern (pronk) stands with tracking
-    1 + 10 |g - 0.5|^2 over the first four gains g (tuned: the start's gains are 0.5); the trot
-    stands with 10 |g - 0.85|^2, better (below 1) only near its own gains (4.9 at the start's);
-    every other pattern falls (tracking 8). So a trot reached with the start's gains is worse by
-    3.9, and its basin is better by 1 once tuned."""
+TWO_BASINS = {"pronk": (1.0, 0.5), "trot": (0.0, 0.85)}
+
+
+def _basins(space, basins=TWO_BASINS, tol=0.1):
+    """make_rollout's stand-in: pattern `name` stands within `tol` cycles of its lags with tracking
+    offset + 10 |g - centre|^2 over the first four gains g, `basins[name] = (offset, centre)`; every
+    other pattern falls (tracking 8). The start's gains are 0.5. By default (two basins) the start's
+    in-phase pattern (pronk) is tuned (1 at its best) and the trot is better (0) only near its own
+    gains (4.9 at the start's): a trot reached with the start's gains is worse by 3.9, and its basin
+    is better by 1 once tuned."""
     from mjx_infant.control.rollout import Result, Terms
 
     limbs = np.asarray(anneal.circle(space)[0][:4])
@@ -39,18 +43,16 @@ def _two_basins(space):
             x = sp.to_unit(p)
             u = x[limbs]
             lags = jnp.mod(u[0] - u[1:], 1.0)
-
-            def near(name):
-                target = jnp.asarray(patterns.footfalls(*patterns.GAITS[name])[1:])
-                return jnp.all(jnp.abs(jnp.mod(lags - target + 0.5, 1.0) - 0.5) < 0.1)
-
             gains = x[:4]
-            pronk, trot = near("pronk"), near("trot")
-            tracking = jnp.where(pronk, 1.0 + 10 * jnp.sum((gains - 0.5) ** 2),
-                                 jnp.where(trot, 10 * jnp.sum((gains - 0.85) ** 2), 8.0))
+            tracking, stands = jnp.float32(8.0), jnp.zeros((), bool)
+            for name, (offset, centre) in basins.items():
+                target = jnp.asarray(patterns.footfalls(*patterns.lags(name))[1:])
+                here = jnp.all(jnp.abs(jnp.mod(lags - target + 0.5, 1.0) - 0.5) < tol)
+                tracking = jnp.where(here, offset + 10 * jnp.sum((gains - centre) ** 2), tracking)
+                stands = stands | here
             zero = jnp.zeros((), jnp.float32)
             return Result(Terms(tracking=tracking, forward=zero, distance=zero, power=zero, eye_height=zero,
-                                fell=~(pronk | trot), fall_time=zero, nonfinite=jnp.zeros((), bool),
+                                fell=~stands, fall_time=zero, nonfinite=jnp.zeros((), bool),
                                 nonfinite_time=zero), None)
         return rollout
     return make
@@ -88,7 +90,7 @@ def test_islands_find_the_basin_that_is_better_only_once_tuned(infant, monkeypat
             for name, extra in (("islands", ["anneal.islands=[start, trot]"]), ("none", []))}
     sp = experiment.space(cfgs["none"][0])
     limbs = np.asarray(anneal.circle(sp)[0][:4])
-    monkeypatch.setattr(development.rollout, "make_rollout", _two_basins(sp))
+    monkeypatch.setattr(development.rollout, "make_rollout", _basins(sp))
     best = {}
     for name, group in cfgs.items():
         dev = experiment.make_run(group[0], infant, chunk=80)
@@ -251,7 +253,7 @@ def test_merged_islands_all_tune_the_winning_pattern(infant, monkeypatch):
             "schedule.stages.bipedal.eye=0", "anneal.islands=[start, trot]"]
     sp = experiment.space(experiment.load(None, base))
     limbs = np.asarray(anneal.circle(sp)[0][:4])
-    monkeypatch.setattr(development.rollout, "make_rollout", _two_basins(sp))
+    monkeypatch.setattr(development.rollout, "make_rollout", _basins(sp))
     out = {}
     for merge in (True, False):
         group = [experiment.load(None, [*base, f"anneal.seed={s}", f"schedule.stages.bipedal.merge={merge}"])
@@ -264,3 +266,61 @@ def test_merged_islands_all_tune_the_winning_pattern(infant, monkeypatch):
     assert np.all(_near(_lags(x, limbs), "trot")) and np.all(f < 0.9), (f, _lags(x, limbs))
     x, _ = out[False]
     assert np.all(_near(_lags(x[:, :P // 2], limbs), "pronk")), _lags(x, limbs)
+
+
+def test_a_refining_stage_moves_each_islands_legs_by_its_offset_from_the_winner():
+    """At a refining stage's start (`Step.refine`) the islands merge, then island k's legs (the
+    `refined` coordinates) land c_k * refine cycles later than the winner's, c = 0, 1, -1, 2: the
+    coordinate is that much lower, wrapped; the arms and gains stay the winner's, a moved point's
+    cost is unknown (+inf), and nothing moves at the run's first iteration or with refine 0."""
+    from mjx_infant.optim.strategy import Found, Step
+    from mjx_infant.optim.walkers import Walkers
+
+    annealer = Walkers(pop_size=8, num_dims=5, circular=(0, 1, 2, 3), islands=4, refined=(2, 3))
+    params = annealer.default_params()
+    x0 = jnp.tile(jnp.asarray([[0.1, 0.6, 0.05, 0.6, 0.3]]), (8, 1)).at[:, 4].set(jnp.linspace(0.1, 0.8, 8))
+    f0 = jnp.asarray([3.0, 4.0, 1.0, 2.0, 5.0, 6.0, 7.0, 8.0])  # island 1 (members 2, 3) is lowest
+    state = annealer.init(jax.random.key(0), x0, f0, params)._replace(iteration=jnp.asarray(5, jnp.int32))
+    never = Found(jnp.full(8, jnp.inf))  # every proposal rejected
+    s, x = annealer.ask(state, params)
+    out = annealer.tell(s, x, never, params, Step(restart=True, cool=False, merge=True, refine=0.125))
+    winner = np.asarray(x0)[[2, 3]]
+    for k, c in enumerate((0, 1, -1, 2)):
+        got = np.asarray(out.x)[2 * k:2 * k + 2]
+        np.testing.assert_array_equal(got[:, [0, 1, 4]], winner[:, [0, 1, 4]])
+        np.testing.assert_allclose(got[:, 2:4], np.mod(winner[:, 2:4] - c * 0.125, 1.0), atol=1e-6)
+        assert np.all(np.isinf(np.asarray(out.f)[2 * k:2 * k + 2]) == (c != 0))
+    merged = annealer.tell(s, x, never, params, Step(restart=True, cool=False, merge=True))
+    plain = annealer.tell(s, x, never, params, Step(restart=True, cool=False, merge=True, refine=0.0))
+    np.testing.assert_array_equal(np.asarray(plain.x), np.asarray(merged.x))
+    first = annealer.tell(*annealer.ask(state._replace(iteration=jnp.asarray(0, jnp.int32)), params), never, params,
+                          Step(restart=True, cool=False, merge=True, refine=0.125))
+    np.testing.assert_array_equal(np.asarray(first.x), np.asarray(x0))
+
+
+def test_refined_islands_reach_the_pattern_between_their_seeds(infant, monkeypatch):
+    """A cost whose best pattern lies between the islands' seeds: the pronk (the start) stands at
+    1 + 10 |g - 0.5|^2, the trot at 0.5 + 10 |g - 0.5|^2 (so it wins the first stage with the
+    start's gains) and D 37.5, 1/8 cycle from the trot, at 10 |g - 0.65|^2 (0.9 with the trot's
+    gains, 0 once tuned); within 0.04 cycle of each, everything else falls. Islands [start, trot]
+    whose second stage refines by 1/8 end with the run's champion on D 37.5 below the trot's best;
+    merged without refining (the control) the champion stays on the trot. 4 seeds each."""
+    basins = {"pronk": (1.0, 0.5), "trot": (0.5, 0.5), "d37.5": (0.0, 0.65)}
+    base = [f"anneal.population={P}", "anneal.best_evals=2", "schedule.order=[efficient, bipedal]",
+            "schedule.stages.efficient.iterations=30", "schedule.stages.bipedal.iterations=90",
+            "schedule.stages.bipedal.eye=0", "schedule.stages.bipedal.merge=true", "anneal.islands=[start, trot]"]
+    sp = experiment.space(experiment.load(None, base))
+    limbs = np.asarray(anneal.circle(sp)[0][:4])
+    monkeypatch.setattr(development.rollout, "make_rollout", _basins(sp, basins, tol=0.04))
+    out = {}
+    for refine in (0.125, 0.0):
+        group = [experiment.load(None, [*base, f"anneal.seed={s}", f"schedule.stages.bipedal.refine={refine}"])
+                 for s in range(4)]
+        dev = experiment.make_run(group[0], infant, chunk=120)
+        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
+        state, m = jax.jit(jax.vmap(dev.chunk))(jax.jit(jax.vmap(dev.init))(kn), kn)
+        out[refine] = np.asarray(state.race.point), np.asarray(m["best_tracking"])[:, -1]
+    point, tracking = out[0.125]
+    assert np.all(_near(_lags(point, limbs), "d37.5", tol=0.04)) and np.all(tracking < 0.5), (tracking, _lags(point, limbs))
+    point, tracking = out[0.0]
+    assert np.all(_near(_lags(point, limbs), "trot", tol=0.04)) and np.all(tracking >= 0.5), (tracking, _lags(point, limbs))

@@ -39,13 +39,17 @@ def test_stages_at_their_breakpoints(quick):
     ("[efficient, tones]", "efficient", []),
     ("[primitive, efficient, bipedal]", "bipedal", [10]),
 ])
-def test_a_stage_merges_the_islands_at_its_start_only(order, merging, expected):
+@pytest.mark.parametrize("how", ["merge=true", "refine=0.125"])
+def test_a_stage_merges_the_islands_at_its_start_only(order, merging, expected, how):
+    """A refining stage merges too, and its `refine` stands in the table at its start alone."""
     cfg = experiment.load(ROOT / "configs" / "quick.yaml", [f"schedule.order={order}", *[
-        f"schedule.stages.{s}.iterations=5" for s in schedule.STAGES], f"schedule.stages.{merging}.merge=true"])
+        f"schedule.stages.{s}.iterations=5" for s in schedule.STAGES], f"schedule.stages.{merging}.{how}"])
     table = schedule.make(cfg.schedule, params.space(cfg.params)).table
     assert np.flatnonzero(table.merge).tolist() == expected
-    assert not np.any(schedule.make(experiment.load(ROOT / "configs" / "quick.yaml").schedule,
-                                    params.space(cfg.params)).table.merge)  # off by default
+    assert np.flatnonzero(table.refine).tolist() == (expected if how.startswith("refine") else [])
+    assert np.all(table.refine[expected] == (0.125 if how.startswith("refine") else 0.0))
+    default = schedule.make(experiment.load(ROOT / "configs" / "quick.yaml").schedule, params.space(cfg.params)).table
+    assert not np.any(default.merge) and not np.any(default.refine)  # off by default
 
 
 def test_tones_stage_unfreezes_neck_trunk_hips_arms_legs_in_turn(quick):

@@ -173,7 +173,8 @@ class Annealer(Strategy):
 
     `circular`: the coordinates that are angles (wrapped, one cycle per unit). `jumps`: sets of
     circular coordinates that a gait-transition move shifts together by half a cycle. `islands`:
-    how many equal islands the members form (consecutive members; 1: one population)."""
+    how many equal islands the members form (consecutive members; 1: one population). `refined`:
+    the circular coordinates a refining stage start shifts by each island's offset (the legs)."""
 
     pop_size: int
     num_dims: int
@@ -181,6 +182,7 @@ class Annealer(Strategy):
     circular: tuple[int, ...] = ()
     jumps: tuple[tuple[int, ...], ...] = ()
     islands: int = 1
+    refined: tuple[int, ...] = ()
 
     per_member: ClassVar = tuple(f for f in SAState._fields if f not in ("iteration", "key"))
     has_current: ClassVar = True
@@ -192,6 +194,8 @@ class Annealer(Strategy):
             raise ValueError(f"accept_decay must be in [0, 1), got {self.accept_decay}")
         if any(not 0 <= i < self.num_dims for i in self.circular):
             raise ValueError(f"circular coordinates {self.circular} must lie in [0, {self.num_dims})")
+        if not set(self.refined) <= set(self.circular):
+            raise ValueError(f"refined coordinates {self.refined} must be circular {self.circular}")
         if any(not move or not set(move) <= set(self.circular) for move in self.jumps):
             raise ValueError(f"every jump {self.jumps} must be a non-empty set of circular coordinates {self.circular}")
         if self.islands < 1 or self.pop_size % self.islands:
@@ -216,7 +220,8 @@ class Annealer(Strategy):
         # islands hold their patterns: a move between gaits would take an island into another's
         # basin before its own gains are tuned (the pattern an island leaves is better only then)
         return cls(pop_size=cfg.population, num_dims=space.size, circular=circular,
-                   jumps=() if cfg.islands else jumps, islands=max(len(cfg.islands), 1))
+                   jumps=() if cfg.islands else jumps, islands=max(len(cfg.islands), 1),
+                   refined=circular[2:4] if cfg.islands and circular else ())  # the legs (LIMBS order)
 
     @staticmethod
     def default_params() -> SAParams:
@@ -264,6 +269,19 @@ class Annealer(Strategy):
         donor = jnp.argmin(score)
         source = jnp.where((dead | merge) & ~jnp.all(dead), donor, jnp.arange(self.islands))
         return self.ungrouped(source[:, None] * m + jnp.arange(m)[None, :])
+
+    def _refine(self, x: jax.Array, f: jax.Array, shift: jax.Array) -> tuple[jax.Array, jax.Array]:
+        """(x, f) with island k's `refined` coordinates (the legs' footfalls) landing c_k * `shift`
+        cycles later, c = 0, 1, -1, 2, -2, ...: after a merge, the winning pattern and its
+        neighbours (a coarse-to-fine search along the pattern's line, each neighbour starting from
+        the winner's gains). A moved point's cost is unknown until it is evaluated: +inf, as in
+        `_share_gains`; island 0, and every island where `shift` is 0, is left as it was."""
+        c = np.asarray([(-1) ** (k + 1) * ((k + 1) // 2) for k in range(self.islands)], np.float32)
+        s = self._each(jnp.asarray(c, x.dtype) * shift)  # (P,)
+        legs = jnp.asarray(self.refined, int)
+        moved = s != 0
+        shifted = x.at[:, legs].set(wrap(x[:, legs] - s[:, None]))  # a footfall s later: the coordinate s lower
+        return jnp.where(moved[:, None], shifted, x), jnp.where(moved, jnp.inf, f)
 
     def _share_gains(self, x: jax.Array, f: jax.Array) -> tuple[jax.Array, jax.Array]:
         """(x, f) after the gains' migration: the worst current point of every island but the best
@@ -377,7 +395,8 @@ class Annealer(Strategy):
         `step.restart`: set T from this iteration's uphill moves `result.df` ((P,); None: f - the
         current f) before the Metropolis test, and let every island whose current points all fell
         (every island, with `step.merge`) take the best island's states after it (after the run's
-        first iteration). `step.cool`: a temperature step after it, by `params.cooling` or, with
+        first iteration), and with `step.refine` > 0 shift island k's legs by its offset after that
+        (`_refine`). `step.cool`: a temperature step after it, by `params.cooling` or, with
         `params.ess`, as far as `ess_cooling` allows, down to `step.floor` of the stage's start
         temperature.
         `result.valid` ((P,) bool; None: all): the proposals that did not fall;
@@ -438,6 +457,9 @@ class Annealer(Strategy):
             shared = self._share_gains(x, f)
             share = jnp.asarray(restart, bool) & (state.iteration > 0) & (params.migration > 0)
             x, f = jnp.where(share, shared[0], x), jnp.where(share, shared[1], f)
+            if self.refined:
+                x, f = self._refine(x, f, jnp.where(jnp.asarray(restart, bool) & (state.iteration > 0),
+                                                    jnp.asarray(step.refine, dtype), 0.0))
 
         return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, t_start=state.t_start,
                        sigma=sigma, accepted=accepted, accept_rate=accept_rate.astype(dtype),

@@ -289,7 +289,8 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
             n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
             sa_params = kn.sa._replace(cooling=floor ** (1.0 / n_steps))
             cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
-            at = Step(mask=point.mask, restart=point.stage_start, cool=cool, floor=floor, merge=point.merge)
+            at = Step(mask=point.mask, restart=point.stage_start, cool=cool, floor=floor, merge=point.merge,
+                      refine=point.refine)
             sa, proposals = strategy.ask(sa, sa_params, at)
             keys = keys_at(rollout_key, it, P)
             if paired:  # the current points and their proposals under the same keys, in one batch

@@ -7,10 +7,13 @@ another pattern are resampled away while they are still worse. So the members ar
 islands, each started on its own pattern and tuning its own gains there (the annealer resamples,
 restarts and cools within each island, `Annealer.islands`), and the islands meet only in the
 race for the run's best, which takes whichever island's point is best on fresh rollouts, and at
-stage starts, where an island whose every point fell takes the best island's states. This is the
-island model of parallel evolutionary search (Whitley, Rana & Heckendorn 1999, J. Comput. Inf.
-Technol. 7:33) with niches seeded by hand on the primary gaits (Mahfoud 1995, niching), in place
-of moves between gaits that carry an inner gains search (each would cost a search per move).
+stage starts, where an island whose every point fell takes the best island's states (every island
+at a stage that merges or refines: `schedule.stages.*.merge`, `refine`, `Annealer._migrate`,
+`Annealer._refine`, the latter then moving each island's legs to a neighbour of the winning
+pattern). This is the island model of parallel evolutionary search (Whitley, Rana & Heckendorn
+1999, J. Comput. Inf. Technol. 7:33) with niches seeded by hand on the primary gaits (Mahfoud
+1995, niching), in place of moves between gaits that carry an inner gains search (each would
+cost a search per move).
 
 Island k's members start at the run's start point with the limbs' phases set to pattern
 `names[k]` relative to the start's left arm ("start" keeps the start's own phases); the gains,

@@ -40,6 +40,12 @@ class StageConfig:
     merge: bool = param(False, doc="anneal.islands: at this stage's start every island takes the states of the "
                                    "island holding the lowest standing cost, so that all members tune the "
                                    "winning pattern's gains from here on (no effect on the run's first stage)")
+    refine: float = param(0.0, lo=0.0, hi=0.5,
+                          doc="anneal.islands: > 0, at this stage's start the islands merge (as with merge) and "
+                              "island k's legs then land c_k * refine cycles later than the winner's, c = 0, 1, -1, "
+                              "2, -2, ...: the winning pattern and its neighbours, each tuning the winner's gains on "
+                              "its own pattern through the stage (on the symmetrical line D moves by -100 refine "
+                              "per unit of c); no effect on the run's first stage")
 
 
 @dataclass(frozen=True)
@@ -85,6 +91,7 @@ class StageRow(NamedTuple):
     stage_iteration: jax.Array  # iterations of this stage before this one
     stage_length: jax.Array  # the stage's iterations
     merge: jax.Array  # bool: a stage that merges the islands starts at this iteration (after the run's first)
+    refine: jax.Array  # that stage's `refine` where one that refines starts (after the run's first), else 0
 
 
 def lookup(table: StageRow, iteration) -> StageRow:
@@ -126,6 +133,8 @@ def make(cfg: ScheduleConfig, space: Space) -> Schedule:
         for j, (lo, hi) in enumerate(zip([start] + cuts[:-1], cuts)):
             masks[lo:hi] = space.group_mask(st.groups[: j + 1] if st.sequential else st.groups)
         start = int(end)
+    refine = np.zeros(total, np.float32)
+    refine[ends[:-1]] = [st.refine for st in stages[1:]]  # a stage's start, the run's first excepted
     table = StageRow(stage=stage.astype(np.int32),
                   alpha_fraction=np.asarray(jax.vmap(alpha)(its), np.float32),
                   eye=np.asarray([st.eye for st in stages], np.float32)[stage],
@@ -133,5 +142,6 @@ def make(cfg: ScheduleConfig, space: Space) -> Schedule:
                   mask=masks, stage_start=np.isin(its, np.concatenate([[0], ends[:-1]])),
                   stage_iteration=(its - np.concatenate([[0], ends[:-1]])[stage]).astype(np.int32),
                   stage_length=np.asarray([st.iterations for st in stages], np.int32)[stage],
-                  merge=np.isin(its, ends[:-1][np.asarray([st.merge for st in stages[1:]], bool)]))
+                  merge=np.isin(its, ends[:-1][np.asarray([st.merge or st.refine > 0 for st in stages[1:]], bool)]),
+                  refine=refine)
     return Schedule(order=tuple(cfg.order), table=table)

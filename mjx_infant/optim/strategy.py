@@ -33,6 +33,7 @@ class Step(NamedTuple):
     cool: Any = True  # () bool: a temperature step follows the Metropolis test
     floor: Any = 0.0  # () the lowest temperature of this stage, as a share of its start temperature
     merge: Any = False  # () bool: every island takes the best island's states (a stage's start; islands only)
+    refine: Any = 0.0  # () cycles: after the merge, island k's legs land c_k times this later (`Annealer._refine`)
 
 
 class Found(NamedTuple):
