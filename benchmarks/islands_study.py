@@ -1,6 +1,6 @@
 """Where a study's final bests landed among the phase patterns, against a landscape's optimum.
 
-    python benchmarks/islands_study.py STUDY_EXPORT --optimum X Y [--out FILE]
+    python benchmarks/islands_study.py STUDY_EXPORT --optimum X Y [--pair OTHER_EXPORT] [--out FILE]
 
 STUDY_EXPORT is what `mjx-infant study SWEEP --export DIR` wrote (study.json, points/*/summary.json).
 Per seed: the final best's commanded footfall lags (x = RA - LA, y = RL - LA, cycles; LL mirrors
@@ -15,7 +15,10 @@ with the same score of the best it held at the end of the `efficient` stage (who
 landscape uses: what the later stages, the bipedal one's eye term among them, cost the crawl), and,
 where `mjx-infant analyze` ran on the point before the export, each knee's mean clearance in swing
 over that re-simulation (gait_metrics.json; "-" for a knee without a whole stride). The
-share of seeds within 1/8 cycle of the optimum and the two scores' medians close each arm.
+share of seeds within 1/8 cycle of the optimum and the two scores' medians close each arm; with
+`--pair`, an export of a sweep of the same points that differs in one setting, so does the paired
+comparison of the final bests' landscape's U, seed for seed (twins share every random number
+until the setting first acts).
 """
 from __future__ import annotations
 
@@ -64,6 +67,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("export")
     ap.add_argument("--optimum", nargs=2, type=float, required=True, metavar=("X", "Y"))
+    ap.add_argument("--pair", default=None, metavar="OTHER_EXPORT",
+                    help="an export of the same points with one setting changed: the paired difference")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     out = Path(args.export)
@@ -79,7 +84,7 @@ def main() -> None:
                   "| landscape's U after `efficient` | knee clearance L, R [mm] |",
                   "|---|---|---|---|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     cache = {}
-    near, land_u = {}, {}
+    near, land_u, paired = {}, {}, {}
     for point in sorted((out / "points").iterdir()):
         summary = json.loads((point / "summary.json").read_text())
         names = (yaml.safe_load((point / "config.yaml").read_text()).get("anneal") or {}).get("islands") or []
@@ -105,6 +110,14 @@ def main() -> None:
             cfg, space.from_json(efficient["best_params"], f"{point}/summary.json"), footing, scales, seed=1,
             cache=cache)
         land_u.setdefault(arm, []).append((land["score"], math.nan if land_e is None else land_e["score"]))
+        if args.pair:
+            twin = Path(args.pair) / "points" / point.name
+            if not twin.is_dir():
+                raise SystemExit(f"--pair {args.pair}: no point {point.name} (pair exports of the same sweep design)")
+            t_cfg = experiment.load(twin / "config.yaml")
+            t_land = evaluation.score(t_cfg, experiment.space(t_cfg).load(twin / "best_params.json"), footing, scales,
+                                      seed=1, cache=cache)
+            paired.setdefault(arm, []).append(land["score"] - t_land["score"])
         table.row(f"| {arm} | {seed} | {best[0]:.2f}, {best[1]:.2f} | {island} | {d:.3f} | {off} | "
                   f"{r.get('hildebrand', r.get('gait', '-'))} | {num('diagonality_percent', '.0f')} | "
                   f"{num('hind_duty_percent', '.0f')} | {num('stride_period_cv_max', '.2f')} | "
@@ -116,7 +129,11 @@ def main() -> None:
         final, after = np.asarray(land_u[arm]).T
         table.row(f"\n{arm}: {sum(hits)} / {len(hits)} final bests command phases within 1/8 cycle of the optimum; "
                   f"landscape's U median {np.median(final):.3f} for the final bests, {np.nanmedian(after):.3f} for "
-                  f"the bests after `efficient` ({int(np.sum(after < final))} / {len(hits)} better there).")
+                  f"the bests after `efficient` ({int(np.sum(after < final))} / {len(hits)} better there)."
+                  + ("" if arm not in paired else
+                     f" Paired with {args.pair}: lower in {int(np.sum(np.asarray(paired[arm]) < 0))} / {len(hits)}, "
+                     f"equal in {int(np.sum(np.asarray(paired[arm]) == 0))}, median change "
+                     f"{np.median(paired[arm]):+.3f} U."))
     table.append_to(args.out)
 
 
