@@ -58,6 +58,13 @@ def _basins(space, basins=TWO_BASINS, tol=0.1):
     return make
 
 
+def _develop(group, infant, chunk):
+    """(final state, metrics) of the configs `group`, one seed each, as one vmapped program of one chunk."""
+    dev = experiment.make_run(group[0], infant, chunk=chunk)
+    kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
+    return jax.jit(jax.vmap(dev.chunk))(jax.jit(jax.vmap(dev.init))(kn), kn)
+
+
 def test_seeding_sets_each_islands_limb_phases_and_keeps_the_rest():
     cfg = experiment.load(None, [f"anneal.population={P}"])
     sp = experiment.space(cfg)
@@ -93,10 +100,7 @@ def test_islands_find_the_basin_that_is_better_only_once_tuned(infant, monkeypat
     monkeypatch.setattr(development.rollout, "make_rollout", _basins(sp))
     best = {}
     for name, group in cfgs.items():
-        dev = experiment.make_run(group[0], infant, chunk=80)
-        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
-        state = jax.jit(jax.vmap(dev.init))(kn)
-        state, m = jax.jit(jax.vmap(dev.chunk))(state, kn)
+        state, m = _develop(group, infant, 80)
         best[name] = (np.asarray(state.race.point), np.asarray(m["best_tracking"])[:, -1])
     point, tracking = best["islands"]
     assert np.all(_near(_lags(point, limbs), "trot")) and np.all(tracking < 0.9), (tracking, _lags(point, limbs))
@@ -258,9 +262,7 @@ def test_merged_islands_all_tune_the_winning_pattern(infant, monkeypatch):
     for merge in (True, False):
         group = [experiment.load(None, [*base, f"anneal.seed={s}", f"schedule.stages.bipedal.merge={merge}"])
                  for s in range(4)]
-        dev = experiment.make_run(group[0], infant, chunk=80)
-        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
-        state, _ = jax.jit(jax.vmap(dev.chunk))(jax.jit(jax.vmap(dev.init))(kn), kn)
+        state, _ = _develop(group, infant, 80)
         out[merge] = np.asarray(state.search.x), np.asarray(state.search.f)
     x, f = out[True]
     assert np.all(_near(_lags(x, limbs), "trot")) and np.all(f < 0.9), (f, _lags(x, limbs))
@@ -316,9 +318,7 @@ def test_refined_islands_reach_the_pattern_between_their_seeds(infant, monkeypat
     for refine in (0.125, 0.0):
         group = [experiment.load(None, [*base, f"anneal.seed={s}", f"schedule.stages.bipedal.refine={refine}"])
                  for s in range(4)]
-        dev = experiment.make_run(group[0], infant, chunk=120)
-        kn = jax.tree.map(lambda *leaves: jnp.stack(leaves), *[experiment.knobs(c, dev.space) for c in group])
-        state, m = jax.jit(jax.vmap(dev.chunk))(jax.jit(jax.vmap(dev.init))(kn), kn)
+        state, m = _develop(group, infant, 120)
         out[refine] = np.asarray(state.race.point), np.asarray(m["best_tracking"])[:, -1]
     point, tracking = out[0.125]
     assert np.all(_near(_lags(point, limbs), "d37.5", tol=0.04)) and np.all(tracking < 0.5), (tracking, _lags(point, limbs))
