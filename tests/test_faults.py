@@ -402,6 +402,28 @@ def test_a_sweep_killed_at_random_moments_resumes_bit_for_bit(tmp_path, cache):
         assert (a / "best_params.json").read_text() == (b / "best_params.json").read_text()
 
 
+def test_a_ctrl_c_inside_an_extension_modules_init_is_delivered_again_after_it(monkeypatch):
+    """A KeyboardInterrupt raised while an extension module initialises aborts the process, so
+    the CLI's handler sends the signal again a moment later instead; elsewhere it raises at once."""
+    import importlib.machinery
+    from mjx_infant.jobs import interrupts
+
+    kills = []
+    monkeypatch.setattr(os, "kill", lambda pid, sig: kills.append((pid, sig)))
+    monkeypatch.setattr(interrupts, "received", [])
+
+    class Loader(importlib.machinery.ExtensionFileLoader):
+        def exec_module(self, module):  # the frame the import machinery runs an extension's init in
+            return interrupts._handle(signal.SIGINT, sys._getframe())
+
+    assert Loader("ext", "/nowhere/ext.so").exec_module(None) is None
+    time.sleep(10 * interrupts.RETRY_S)
+    assert kills == [(os.getpid(), signal.SIGINT)] and interrupts.received == []
+    with pytest.raises(KeyboardInterrupt):
+        interrupts._handle(signal.SIGINT, sys._getframe())
+    assert interrupts.received == [signal.SIGINT] and len(kills) == 1
+
+
 @pytest.mark.parametrize("forget", [True, False])
 def test_ctrl_c_inside_an_exec_while_starting_still_exits_130(tmp_path, forget):
     """A Ctrl-C that lands in an `exec` of a string (dataclasses' methods, built while jax imports)

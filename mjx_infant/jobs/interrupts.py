@@ -2,16 +2,37 @@
 KeyboardInterrupt wherever the interpreter happens to be, and inside a callback (jax's gc
 callback) it is printed as "Exception ignored" and lost, so the job would run on. `install`
 (called by the CLI, which owns its process) remembers the signal as well; `hooks.StopSignal`
-then stops the job at its first chunk boundary, after a checkpoint."""
+then stops the job at its first chunk boundary, after a checkpoint. A KeyboardInterrupt raised
+while an extension module initialises (jaxlib's, while jax imports) aborts the process (SIGABRT),
+so a Ctrl-C that lands there is delivered again a moment later, until it lands outside one."""
 from __future__ import annotations
 
+import importlib.machinery
+import os
 import signal
 import sys
+import threading
 
 received: list[int] = []
+RETRY_S = 0.05
 
 
-def _handle(signum, _frame):
+def _in_extension_init(frame) -> bool:
+    """Whether an extension module's import (its create or exec step) is on `frame`'s stack."""
+    while frame is not None:
+        if frame.f_code.co_name in ("create_module", "exec_module") and \
+                isinstance(frame.f_locals.get("self"), importlib.machinery.ExtensionFileLoader):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _handle(signum, frame):
+    if _in_extension_init(frame):
+        retry = threading.Timer(RETRY_S, os.kill, (os.getpid(), signum))
+        retry.daemon = True
+        retry.start()
+        return
     received.append(signum)
     raise KeyboardInterrupt
 
