@@ -442,9 +442,10 @@ class Annealer(Strategy):
         accept_rate = self.accept_decay * state.accept_rate + (1.0 - self.accept_decay) * accepted.astype(dtype)
         temperature = jnp.where(jnp.asarray(cool, bool), self._cooled(state, f, params, step.floor),
                                 state.temperature).astype(dtype)
+        later_start = jnp.asarray(restart, bool) & (state.iteration > 0)  # where the islands meet: not the run's start
         if self.islands > 1:
             moved = self._migrate(down, f, jnp.asarray(step.merge, bool))
-            moved = jnp.where(jnp.asarray(restart, bool) & (state.iteration > 0), moved, jnp.arange(self.pop_size))
+            moved = jnp.where(later_start, moved, jnp.arange(self.pop_size))
             x, f, sigma, aux = _take(moved, x, f, sigma, aux)
             down = down[moved]
         rescue = self._rescue(jax.random.fold_in(k_swap, 1), down, params)
@@ -455,11 +456,10 @@ class Annealer(Strategy):
             x, f, sigma, aux = _take(self._resample(k_swap, f, scale), x, f, sigma, aux)
         if self.islands > 1:  # after the resampling, which would drop a point of unknown cost at once
             shared = self._share_gains(x, f)
-            share = jnp.asarray(restart, bool) & (state.iteration > 0) & (params.migration > 0)
+            share = later_start & (params.migration > 0)
             x, f = jnp.where(share, shared[0], x), jnp.where(share, shared[1], f)
             if self.refined:
-                x, f = self._refine(x, f, jnp.where(jnp.asarray(restart, bool) & (state.iteration > 0),
-                                                    jnp.asarray(step.refine, dtype), 0.0))
+                x, f = self._refine(x, f, jnp.where(later_start, jnp.asarray(step.refine, dtype), 0.0))
 
         return SAState(x=x, f=f, best_x=best_x, best_f=best_f, temperature=temperature, t_start=state.t_start,
                        sigma=sigma, accepted=accepted, accept_rate=accept_rate.astype(dtype),
