@@ -16,7 +16,7 @@ from mjx_infant import ConfigError, UsageError, cli, experiment
 from mjx_infant.optim.strategy import Step
 from mjx_infant.control.rollout import Terms
 from mjx_infant.jobs.runfolder import RunFolder
-from mjx_infant.optim import anneal, es, objective, schedule, shard
+from mjx_infant.optim import anneal, development, es, objective, schedule, shard
 
 ROOT = Path(__file__).parents[1]
 MODES = tuple(es.ALGORITHMS)
@@ -167,7 +167,8 @@ def test_develop_runs_and_keeps_frozen_groups(reference):
         assert r["best_U_mean"] == pytest.approx(float(objective.cost(terms, wt, objective.scales(cfg.objective, cfg.episode.seconds))),
                                                  rel=1e-4, abs=1e-5)
     sp = experiment.space(cfg)
-    assert experiment.make_run(cfg).rollouts_per_iteration == 4 + 2 * 2  # no paired re-evaluation: P + 2K
+    # no paired re-evaluation: P + 2K, as reports (the landscape's) count it
+    assert experiment.make_run(cfg).rollouts_per_iteration == development.rollouts_per_iteration(cfg.anneal) == 4 + 2 * 2
     x0 = experiment.knobs(cfg, sp).x0
     never = schedule.make(cfg.schedule, sp).table.mask.max(axis=0) == 0  # frozen in every stage (the legs' gains)
     best = _flat(json.loads((run / "best_params.json").read_text()))

@@ -255,6 +255,7 @@ def test_tiny_line_landscape_searches_in_one_program(tmp_path):
     assert d50["d_commanded"] == 50.0 and d50["named"] == "trot"
     md = (out / "landscape.md").read_text()
     assert "--line 2 --searches 2" in md and "At half budget" in md
+    assert "8 rollouts of 0.3 s per iteration: 16 per search" in md  # paired: 2P + 2K
     assert (out / "landscape.png").is_file() and (out / "landscape_hildebrand.png").is_file()
 
 

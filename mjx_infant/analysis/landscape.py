@@ -39,7 +39,7 @@ from mjx_infant.analysis.evaluation import finite_or_none
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import landscape, simulate
 from mjx_infant.jobs.runfolder import SweepFolder
-from mjx_infant.optim import objective
+from mjx_infant.optim import development, objective
 
 SHORT = {"trot": "T", "pace": "P", "lateral-sequence walk": "LS", "diagonal-sequence walk": "DS",
          "bound/gallop": "B", "irregular": "irr"}
@@ -404,7 +404,7 @@ def report(folder: str | Path, keys: int = evaluation.SCORE_KEYS, seconds: float
     sw = SweepFolder(folder / "sweep")
     cfg = sw.run_folder(sw.index()["points"][0]).load_config()
     n = cfg.anneal.population
-    per_it = n * 2 + 2 * cfg.anneal.best_evals
+    per_it = development.rollouts_per_iteration(cfg.anneal)
     k = plan["searches"]
     lines = ["# Phase landscape", "", f"`{landscape.command(plan, folder)}`", "",
              f"Each cell: {k} independent {'search' if k == 1 else 'searches'} (seeds), each gains-only "

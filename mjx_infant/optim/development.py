@@ -172,6 +172,17 @@ def spread(a: AnnealConfig) -> bool:
     return MODES[a.mode].has_current and (a.init_spread > 0 or bool(a.random_start) or bool(a.islands))
 
 
+def is_paired(a: AnnealConfig) -> bool:
+    """Whether the current points are re-evaluated beside their proposals (`anneal.noise: paired`):
+    an ES samples afresh and has none."""
+    return MODES[a.mode].has_current and a.noise == "paired"
+
+
+def rollouts_per_iteration(a: AnnealConfig) -> int:
+    """The rollouts one iteration spends: the search's P (2P paired) and the race's 2K."""
+    return a.population * (1 + is_paired(a)) + 2 * a.best_evals
+
+
 def _groups(sp: Space) -> dict[str, np.ndarray]:
     """The parameter groups the metrics report on: every gain, the phases, the twist."""
     gains = sp.group_mask(tuple(f"gains:{g}" for g in DEV_GROUPS)) > 0
@@ -199,8 +210,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     how many runs the caller stacks on a leading axis (a sweep group), for the backend's buffers."""
     strategy = MODES[a.mode].build(a, space)
     P, K = a.population, a.best_evals
-    # without current points (an ES samples afresh) there is nothing to re-evaluate and no start to spread
-    paired = strategy.has_current and a.noise == "paired"
+    paired = is_paired(a)
     spread_out = spread(a)
     run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
@@ -323,7 +333,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
         return jax.lax.scan(step, state, None, length=chunk_size)
 
     return Development(init=init, chunk=chunk, space=space, schedule=sched, strategy=strategy,
-                       steps_per_rollout=steps, rollouts_per_iteration=P * (1 + paired) + 2 * K)
+                       steps_per_rollout=steps, rollouts_per_iteration=rollouts_per_iteration(a))
 
 
 def _per_device(evaluate: Callable, split: bool) -> Callable:
