@@ -68,6 +68,28 @@ def test_a_challenger_is_raced_once_and_wins_only_on_fresh_rollouts():
     assert int(i) == 0
 
 
+def test_a_switch_never_raises_the_reported_best():
+    """A champion with a long steady record falls in both of a round's rollouts; the challenger
+    on the same keys stands but tracks far worse than the champion's record. Beating the
+    champion on those keys alone would crown a point worse than the one held: it holds, and its
+    mean takes the round in. A challenger better than the record too takes over."""
+    K = 2
+    wt = objective.weights(jnp.float32(0.9), jnp.float32(0.0), jnp.float32(1.0))
+    coef = objective.coefficients(wt, SCALES)
+    race = racing.init(jnp.zeros(2), _terms(jax.random.key(7), 40, 1.0), 2)
+    record = float(racing.stats(race, coef)[0])
+    key = jax.random.key(8)
+    unlucky = _terms(key, K, 1.0, fall_rate=1.0)
+    poor, good = _terms(key, K, 3.0), _terms(key, K, 0.5)
+    u = lambda t: float(jnp.mean(objective.term_vector(t) @ coef))  # noqa: E731
+    assert u(poor) < u(unlucky) and u(poor) > record and u(good) < record  # the case as described
+    held = racing.update(race, jnp.int32(0), jnp.ones(2), poor, unlucky, coef, jnp.int32(1), jnp.int32(3))
+    assert np.array_equal(np.asarray(held.point), np.zeros(2)) and float(held.count) == 40 + K
+    assert record < float(racing.stats(held, coef)[0]) < u(poor)
+    won = racing.update(race, jnp.int32(0), jnp.ones(2), good, unlucky, coef, jnp.int32(1), jnp.int32(3))
+    assert np.array_equal(np.asarray(won.point), np.ones(2)) and int(won.crowned) == 3
+
+
 def test_the_champion_is_not_a_winners_curse():
     """The crawl's winner's curse: 31 candidates that fall in 70 % of their rollouts but track a
     little better when they do not, and one (member 17) that never falls. Each member's stored

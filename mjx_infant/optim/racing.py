@@ -10,8 +10,11 @@ fresh rollout it has had, and which must be beaten on fresh rollouts:
   champion that won by luck keeps being challenged) and the champion are each simulated on the
   same K fresh keys (common random numbers, so the comparison is paired);
 - the challenger takes over when its mean cost over those K keys is below the champion's over
-  the same keys; the champion's rollouts accumulate otherwise, so its mean and spread sharpen
-  for as long as it holds;
+  the same keys and below the champion's mean over all its rollouts, these included, so that a
+  switch never raises the reported best's mean (with falls in the noise, a champion's unlucky
+  round against a lucky challenger's otherwise crowns a point its own record is worse than);
+  the champion's rollouts accumulate otherwise, so its mean and spread sharpen for as long as
+  it holds;
 - `stage` records in which stage the champion was crowned, so a study can tell a final best
   found after the first stage from one carried over from it.
 
@@ -77,10 +80,11 @@ def update(race: Race, index: jax.Array, x: jax.Array, challenger_terms: Terms, 
     two points' rollouts on the same K keys, `coef` the cost's coefficients of this iteration."""
     vc, vk = objective.term_vector(challenger_terms), objective.term_vector(champion_terms)
     mean_c = jnp.mean(vc @ coef)
-    wins = (index >= 0) & (mean_c < jnp.mean(vk @ coef))
     shift_c = jnp.mean(vc, 0)
     count_c, s1_c, s2_c = _sums(challenger_terms, shift_c)
     count_k, s1_k, s2_k = _sums(champion_terms, race.shift)
+    held = (race.shift + (race.s1 + s1_k) / (race.count + count_k)) @ coef  # its mean if it holds
+    wins = (index >= 0) & (mean_c < jnp.mean(vk @ coef)) & (mean_c < held)
     slot = jnp.arange(race.raced.shape[0]) == index
     raced = jnp.where(slot[:, None], x, race.raced)
     return Race(point=jnp.where(wins, x, race.point),
