@@ -68,7 +68,7 @@ def test_a_challenger_is_raced_once_and_wins_only_on_fresh_rollouts():
     assert int(i) == 0
 
 
-def test_a_switch_never_raises_the_reported_best():
+def test_a_switch_never_reports_worse_than_holding():
     """A champion with a long steady record falls in both of a round's rollouts; the challenger
     on the same keys stands but tracks far worse than the champion's record. Beating the
     champion on those keys alone would crown a point worse than the one held: it holds, and its

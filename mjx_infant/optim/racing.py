@@ -11,8 +11,8 @@ fresh rollout it has had, and which must be beaten on fresh rollouts:
   same K fresh keys (common random numbers, so the comparison is paired);
 - the challenger takes over when its mean cost over those K keys is below the champion's over
   the same keys and below the champion's mean over all its rollouts, these included, so that a
-  switch never raises the reported best's mean (with falls in the noise, a champion's unlucky
-  round against a lucky challenger's otherwise crowns a point its own record is worse than);
+  switch never reports a higher mean than holding would (with falls in the noise, a champion's
+  unlucky round against a lucky challenger's otherwise crowns a point its own record is worse than);
   the champion's rollouts accumulate otherwise, so its mean and spread sharpen for as long as
   it holds;
 - `stage` records in which stage the champion was crowned, so a study can tell a final best
