@@ -83,23 +83,28 @@ def update(race: Race, index: jax.Array, x: jax.Array, challenger_terms: Terms, 
     shift_c = jnp.mean(vc, 0)
     count_c, s1_c, s2_c = _sums(challenger_terms, shift_c)
     count_k, s1_k, s2_k = _sums(champion_terms, race.shift)
-    held = (race.shift + (race.s1 + s1_k) / (race.count + count_k)) @ coef  # its mean if it holds
-    wins = (index >= 0) & (mean_c < jnp.mean(vk @ coef)) & (mean_c < held)
+    held = race._replace(count=race.count + count_k, s1=race.s1 + s1_k, s2=race.s2 + s2_k)  # if it holds
+    wins = (index >= 0) & (mean_c < jnp.mean(vk @ coef)) & (mean_c < mean(held, coef))
     slot = jnp.arange(race.raced.shape[0]) == index
     raced = jnp.where(slot[:, None], x, race.raced)
     return Race(point=jnp.where(wins, x, race.point),
-                count=jnp.where(wins, count_c, race.count + count_k), shift=jnp.where(wins, shift_c, race.shift),
-                s1=jnp.where(wins, s1_c, race.s1 + s1_k), s2=jnp.where(wins, s2_c, race.s2 + s2_k),
+                count=jnp.where(wins, count_c, held.count), shift=jnp.where(wins, shift_c, race.shift),
+                s1=jnp.where(wins, s1_c, held.s1), s2=jnp.where(wins, s2_c, held.s2),
                 stage=jnp.where(wins, stage, race.stage).astype(jnp.int32),
                 crowned=jnp.where(wins, iteration, race.crowned).astype(jnp.int32), raced=raced,
                 raced_f=jnp.where(slot, mean_c, race.raced_f))
+
+
+def mean(race: Race, coef: jax.Array) -> jax.Array:
+    """The champion's mean cost over its rollouts."""
+    return (race.shift + race.s1 / race.count) @ coef
 
 
 def stats(race: Race, coef: jax.Array) -> tuple[jax.Array, jax.Array]:
     """The champion's mean cost and its standard deviation over its rollouts (ddof 1)."""
     d = race.s1 / race.count
     cov = (race.s2 - race.count * jnp.outer(d, d)) / jnp.maximum(race.count - 1.0, 1.0)
-    return (race.shift + d) @ coef, jnp.sqrt(jnp.maximum(coef @ cov @ coef, 0.0))
+    return mean(race, coef), jnp.sqrt(jnp.maximum(coef @ cov @ coef, 0.0))
 
 
 def mean_terms(race: Race) -> Terms:
