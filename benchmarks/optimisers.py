@@ -2,16 +2,19 @@
 
     python benchmarks/optimisers.py [--dims 36] [--population 16 256] [--iterations 700] [--seeds 5]
                                     [--functions sphere rosenbrock rastrigin ackley noisy_sphere] [--stage-cooling 1e-4]
-                                    [--optimisers walkers chains chains+sel tempering SA CMA_ES SNES OpenES] [--out FILE]
+                                    [--optimisers walkers walkers+gentle walkers+geometric chains chains+sel tempering
+                                                 SA CMA_ES SNES OpenES] [--out FILE]
 
 Every optimiser starts from the centre of the normalised box with the same initial step
 (`configs/paper.yaml`'s sigma0, 0.08) and sees the same box (evosax's points are clipped into it
 before evaluation; the annealer reflects). The annealer runs the whole run as one stage, as
-`optim/development.py` drives a stage: its first iteration restarts (T from the median uphill move),
-then T falls geometrically to `--stage-cooling` of that by the last iteration; `AnnealConfig`'s
-defaults for the rest (its ESS rule, `anneal.ess`, included). `chains+sel` is `chains` with
-`anneal.selection` 1 (resampling toward the winners); `walkers+geometric` the walkers with
-`anneal.ess` 0 (geometric cooling alone, the default before 2026-12-24). Each function has its optimum at an interior point c off the centre,
+`optim/development.py` drives its last stage (`development.cooling_at`): its first iteration
+restarts (T from the median uphill move), then T falls at least geometrically to `--stage-cooling`
+of that by the last iteration, and further as the ESS rule at `anneal.final_ess` allows, with no
+floor but `t_min`; `AnnealConfig`'s defaults for the rest. `walkers+gentle` is the walkers at the
+developmental stages' ESS share (`anneal.ess`, 0.9), `walkers+geometric` at none (geometric
+cooling alone); `chains+sel` is `chains` with `anneal.selection` 1 (resampling toward the
+winners). Each function has its optimum at an interior point c off the centre,
 x -> z = L (x - c) with L the usual domain's width. `noisy_sphere` is the sphere whose optimum each
 evaluation displaces by N(0, (0.01)^2 I) in unit coordinates (like a rollout's random initial
 state); there the annealer runs its noise-aware protocol (the current points re-evaluated under
@@ -94,10 +97,11 @@ def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
     """(jit(seeds -> the best's true value after each iteration), evaluations per iteration).
     `optimiser`: an annealer mode, or chains+sel for `chains` with `anneal.selection` 1."""
     mode, _, variant = optimiser.partition("+")
-    a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if variant == "sel" else 0.0,
-                     **({"ess": 0.0} if variant == "geometric" else {}))
+    share = {"geometric": {"final_ess": 0.0}, "gentle": {"final_ess": AnnealConfig().ess}}.get(variant, {})
+    a = AnnealConfig(population=P, mode=mode, sigma0=0.08, selection=1.0 if variant == "sel" else 0.0, **share)
     annealer = MODES[mode](pop_size=P, num_dims=n)  # tempering's ladder at its defaults, AnnealConfig's
-    params = sa_params(a)._replace(cooling=jnp.float32(stage_cooling ** (1.0 / iters)))
+    # the develop program's last stage: its ESS share, its geometric factor and its floor
+    params = sa_params(a)._replace(cooling=jnp.float32(stage_cooling ** (1.0 / iters)), ess=jnp.float32(a.final_ess))
     cost, true = objective(name, n)
     paired = FUNCTIONS[name][2]
 
@@ -110,7 +114,7 @@ def annealer_run(optimiser, name, n, P, iters, stage_cooling=1e-4):
 
         def step(state, it):
             keys = jax.random.split(jax.random.fold_in(k_eval, it), P)
-            at = Step(restart=it == 1)
+            at = Step(restart=it == 1)  # the last stage has no floor but t_min
             state, x_new = annealer.ask(state, params, at)
             if paired:
                 state = annealer.recost(state, cost(state.x, keys), state.best_f)
@@ -175,7 +179,8 @@ def main() -> None:
     ap.add_argument("--iterations", type=int, default=700)
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--functions", nargs="+", default=list(FUNCTIONS), choices=list(FUNCTIONS))
-    ap.add_argument("--optimisers", nargs="+", default=["walkers", "walkers+geometric", "chains", "chains+sel",
+    ap.add_argument("--optimisers", nargs="+", default=["walkers", "walkers+gentle", "walkers+geometric", "chains",
+                                                         "chains+sel",
                                                          "tempering", "SA", "CMA_ES", "SNES", "OpenES"])
     ap.add_argument("--stage-cooling", type=float, default=1e-4,
                     help="the annealer's final temperature over its start temperature")

@@ -251,6 +251,58 @@ def test_walkers_resample_by_the_temperature_step():
     np.testing.assert_allclose(np.asarray(held.temperature), T0, rtol=1e-6)
 
 
+def test_the_ess_rule_cools_at_most_by_cool_limit_where_ties_hold_its_share():
+    """15 of 16 walkers tied at the lowest cost (copies whose proposals were all rejected) keep
+    15/16 of the effective sample size at any cooling, above the 0.9 asked: the rule alone drops T
+    to the floor (t_min) in one step, which ends the resampling; `cool_limit` 0.5 halves it."""
+    annealer = Walkers(pop_size=16, num_dims=2)
+    f0 = jnp.asarray([0.0] * 15 + [1.0], jnp.float32)
+    never = Found(jnp.full(16, jnp.inf))  # no proposal accepted: the temperature step alone
+    temperatures = {}
+    for limit in (0.0, 0.5):
+        params = params_for(annealer, t0=1.0, cooling=0.99, ess=0.9, cool_limit=limit, t_min=1e-5)
+        state = init(annealer, jax.random.key(0), jnp.full(2, 0.5), f0, params)
+        state, x_new = ask(annealer, state, params)
+        temperatures[limit] = float(tell(annealer, state, x_new, never, params).temperature[0])
+    assert temperatures[0.0] == pytest.approx(1e-5)
+    assert temperatures[0.5] == pytest.approx(0.5)
+
+
+def _sphere_evaluations_to_one_percent(ess, seed):
+    """The evaluations the 36-D sphere's best needs to reach 1 % of its start: 16 walkers, one
+    stage as the develop program runs its last (no floor but t_min, the default cool_limit) with
+    the ESS share `ess`, geometric cooling to 1e-4 of its start over 700 iterations."""
+    from mjx_infant.optim.development import AnnealConfig, sa_params
+    cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
+    annealer = Walkers(pop_size=16, num_dims=36)
+    params = sa_params(AnnealConfig(sigma0=0.08))._replace(cooling=jnp.float32(1e-4 ** (1 / 700)),
+                                                           ess=jnp.float32(ess))
+
+    def step(state, it):
+        at = Step(restart=it == 0)
+        state, x = annealer.ask(state, params, at)
+        state = annealer.tell(state, x, cost(x), params, at)
+        return state, jnp.min(state.best_f)
+
+    x0 = jnp.full((16, 36), 0.5)
+    best = jax.jit(lambda k: jax.lax.scan(step, annealer.init(k, x0, cost(x0), params), jnp.arange(100))[1])(
+        jax.random.key(seed))
+    hit = np.flatnonzero(np.asarray(best) <= 0.01 * float(cost(x0[0])))
+    return 16 * (int(hit[0]) + 1) if hit.size else np.inf
+
+
+def test_the_last_stage_converges_at_its_ess_share():
+    """The last stage's default ESS share (`anneal.final_ess`, 0.2) selects hard enough at each
+    temperature step that the walkers reach 1 % of the sphere's start within 1,400 evaluations
+    (about 1,072, 1.1 x CMA-ES's 976: docs/benchmarks.md), so that with the develop program's
+    pairing and race (2.5 x at P = 16) it stays within 3 x CMA-ES; at the developmental stages'
+    0.9 they have not by 1,600 (1,776-2,080 on these seeds)."""
+    from mjx_infant.optim.development import AnnealConfig
+    for seed in range(3):
+        assert _sphere_evaluations_to_one_percent(AnnealConfig().final_ess, seed) <= 1400, seed
+        assert _sphere_evaluations_to_one_percent(AnnealConfig().ess, seed) == np.inf, seed
+
+
 @pytest.mark.parametrize("mode", [Walkers, Chains])
 def test_a_stage_temperature_is_set_by_the_landscape_not_the_noise(mode):
     """The failure this schedule replaces: population annealing that chose its steps by the ESS

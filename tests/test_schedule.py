@@ -116,3 +116,21 @@ def test_chains_carry_their_terms_across_a_weight_change():
     prev = run.schedule.at(1)
     old = objective.cost(sa.aux, objective.weights(prev.alpha_fraction, prev.eye, cfg.objective.w), kn.scales)
     assert np.all(np.abs(np.asarray(old) - np.asarray(sa.f)) > 1e-3)
+
+
+def test_the_last_stage_converges_and_the_others_keep_their_floor(quick):
+    """A developmental stage cools to `stage_cooling` of its start at the ESS share `ess`; the
+    last cools geometrically to `final_cooling` over its length and on at `final_ess`, with no
+    floor but t_min (`development.cooling_at`)."""
+    from mjx_infant.optim import development
+    sp = quick[1]
+    cfg = experiment.load(ROOT / "configs" / "quick.yaml", ["schedule.ramp=2", "anneal.ess=0.8",
+                          "anneal.final_ess=0.3", "anneal.stage_cooling=0.2", "anneal.final_cooling=1e-3"] + [
+        f"schedule.stages.{st}.iterations=5" for st in schedule.STAGES])
+    kn = experiment.knobs(cfg, sp)
+    for it, (ess, target, floor) in {0: (0.8, 0.2, 0.2), 12: (0.8, 0.2, 0.2), 15: (0.3, 1e-3, 0.0),
+                                     19: (0.3, 1e-3, 0.0)}.items():
+        params, at = development.cooling_at(kn, schedule.lookup(kn.schedule, it))
+        assert float(params.ess) == pytest.approx(ess), it
+        assert float(params.cooling) ** 5 == pytest.approx(target, rel=1e-4), it  # 5 iterations a stage
+        assert float(at) == pytest.approx(floor), it

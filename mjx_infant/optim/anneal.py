@@ -52,6 +52,7 @@ class SAParams(NamedTuple):
     jump: jax.Array = 0.0  # probability that a proposal is a gait-transition move (`Annealer.jumps`)
     ess: jax.Array = 0.0  # a temperature step may cool faster than `cooling`, as far as keeps this share of
     # the resampling weights' effective sample size (`ess_cooling`); 0: geometric only
+    cool_limit: jax.Array = 0.0  # the ESS rule lowers T by at most this factor per step (0: no limit)
     migration: jax.Array = 0.0  # islands: > 0, at a stage's start the worst member of every other island
     # takes the best island's best gains, keeping its own phases (`Annealer._share_gains`)
 
@@ -231,7 +232,7 @@ class Annealer(Strategy):
                         stage_accept=jnp.asarray(0.5), max_fall=jnp.asarray(1.0),
                         sigma_fall_min=jnp.asarray(1e-5), selection=jnp.asarray(0.0), step_scale=jnp.asarray(1.0),
                         jump=jnp.asarray(0.0), restart_rate=jnp.asarray(0.2), ess=jnp.asarray(0.0),
-                        migration=jnp.asarray(0.0))
+                        cool_limit=jnp.asarray(0.0), migration=jnp.asarray(0.0))
 
     # --- islands ------------------------------------------------------------------------------
 
@@ -468,11 +469,14 @@ class Annealer(Strategy):
     def _cooled(self, state: SAState, f: jax.Array, params: SAParams, floor) -> jax.Array:
         """(P,) the temperatures after a temperature step: each island's lower by `params.cooling`,
         or further, to where its resampling weights keep `params.ess` of their effective sample
-        size (its hottest member sets the rise of 1/T, so a ladder keeps its ratios), but never
-        below `floor` times the stage's start temperature nor below t_min."""
+        size (its hottest member sets the rise of 1/T, so a ladder keeps its ratios) but by no more
+        than `params.cool_limit`, and never below `floor` times the stage's start temperature nor
+        below t_min. The limit is for ties: members tied at the lowest cost (copies that rejected
+        their proposals) keep their share of the ESS at any cooling, and the rule would then drop T
+        to the floor in one step and end the resampling."""
         t_top = self._each(jnp.max(self.grouped(state.temperature), axis=1))
         rise = self._each(jax.vmap(lambda fi: ess_cooling(fi, params.ess))(self.grouped(f)))
-        ess = 1.0 / (1.0 + rise * t_top)  # T_top / (1 / (1 / T_top + rise))
+        ess = jnp.maximum(1.0 / (1.0 + rise * t_top), params.cool_limit)  # T_top / (1 / (1 / T_top + rise))
         factor = jnp.where(params.ess > 0, jnp.minimum(params.cooling, ess), params.cooling)
         t = state.temperature * factor
         return jnp.maximum(jnp.maximum(t, state.t_start * jnp.asarray(floor, f.dtype)), params.t_min)

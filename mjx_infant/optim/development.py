@@ -43,11 +43,18 @@ class AnnealConfig:
                                      "(a developmental stage ends there, so that it hands the next stage a "
                                      "population still spread over its basin)")
     final_cooling: float = param(1e-4, lo=0.0, lo_open=True, hi=1.0,
-                                 doc="the floor of T in the last stage, over T at its start (it converges)")
+                                 doc="the last stage cools at least geometrically to this share of its start T, "
+                                     "and on where final_ess allows, down to t_min (it converges)")
     ess: float = param(0.9, lo=0.0, hi=0.99,
-                       doc="a temperature step cools as far as keeps this share of the resampling weights' "
-                           "effective sample size (adaptive annealing), and at least geometrically to the "
-                           "stage's floor by its end; 0: geometric only")
+                       doc="in every stage but the last, a temperature step cools as far as keeps this share of "
+                           "the resampling weights' effective sample size (adaptive annealing), and at least "
+                           "geometrically to the stage's floor by its end; 0: geometric only")
+    final_ess: float = param(0.2, lo=0.0, hi=0.99,
+                             doc="the same in the last stage, which converges: each temperature step selects "
+                                 "about this share of the walkers (0: geometric only)")
+    cool_limit: float = param(0.5, lo=0.0, hi=1.0,
+                              doc="the ESS rule lowers T by at most this factor per temperature step (members "
+                                  "tied at the lowest cost would otherwise let it drop T to the floor at once)")
     sweeps: int = param(1, lo=1, doc="Metropolis iterations per temperature step (walkers resample at each step)")
     t_min: float = param(1e-5, lo=0, lo_open=True, doc="temperature floor (the stages' own floor is stage_cooling)")
     sigma0: float = param(0.08, lo=0, lo_open=True, hi=1.0, doc="initial proposal std (unit coordinates)")
@@ -111,6 +118,7 @@ class DevelopKnobs(NamedTuple):
     sa: anneal.SAParams
     stage_cooling: jax.Array
     final_cooling: jax.Array
+    final_ess: jax.Array
     sweeps: jax.Array
     w: jax.Array  # eq. 20's alpha + beta = w
     scales: objective.Scales
@@ -163,7 +171,7 @@ def sa_params(cfg: AnnealConfig, sp: Space | None = None) -> anneal.SAParams:
                            stage_accept=f(cfg.stage_accept), max_fall=f(cfg.max_fall),
                            sigma_fall_min=f(cfg.sigma_fall_min), selection=f(cfg.selection),
                            restart_rate=f(cfg.restart_rate), step_scale=jnp.asarray(scale), jump=f(cfg.jump),
-                           ess=f(cfg.ess), migration=f(cfg.migration))
+                           ess=f(cfg.ess), cool_limit=f(cfg.cool_limit), migration=f(cfg.migration))
 
 
 def spread(a: AnnealConfig) -> bool:
@@ -293,11 +301,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
             it = sa.iteration
             point = schedule.lookup(kn.schedule, it)
             wt = weights_at(point, kn)
-            # a stage cools at least geometrically to its floor in its temperature steps, one every `sweeps`
-            # iterations: stage_cooling of its start, final_cooling in the last stage (which converges)
-            floor = jnp.where(point.stage == kn.schedule.stage[-1], kn.final_cooling, kn.stage_cooling)
-            n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
-            sa_params = kn.sa._replace(cooling=floor ** (1.0 / n_steps))
+            sa_params, floor = cooling_at(kn, point)
             cool = jnp.mod(point.stage_iteration + 1, kn.sweeps) == 0
             at = Step(mask=point.mask, restart=point.stage_start, cool=cool, floor=floor, merge=point.merge,
                       refine=point.refine)
@@ -334,6 +338,19 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
 
     return Development(init=init, chunk=chunk, space=space, schedule=sched, strategy=strategy,
                        steps_per_rollout=steps, rollouts_per_iteration=rollouts_per_iteration(a))
+
+
+def cooling_at(kn: DevelopKnobs, point: schedule.StageRow) -> tuple[anneal.SAParams, jax.Array]:
+    """(the annealer's settings, the floor of T over the stage's start T) at one iteration. A stage
+    cools at least geometrically in its temperature steps, one every `sweeps` iterations, to
+    `stage_cooling` of its start, its floor, keeping `ess` of the walkers' ESS: it hands the next
+    stage a spread population. The last stage converges: geometrically to `final_cooling` and on,
+    as far as the strong selection of `final_ess` takes it, with no floor but `t_min`."""
+    last = point.stage == kn.schedule.stage[-1]
+    n_steps = jnp.maximum(point.stage_length // kn.sweeps, 1).astype(jnp.float32)
+    target = jnp.where(last, kn.final_cooling, kn.stage_cooling)
+    params = kn.sa._replace(cooling=target ** (1.0 / n_steps), ess=jnp.where(last, kn.final_ess, kn.sa.ess))
+    return params, jnp.where(last, 0.0, kn.stage_cooling)
 
 
 def _per_device(evaluate: Callable, split: bool) -> Callable:
