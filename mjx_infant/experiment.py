@@ -124,7 +124,7 @@ def space(cfg: Config) -> Space:
 # key names itself and everything under it. Configs that agree on every other key
 # (`static_signature`) share one program.
 NUMERIC = ("anneal.seed", "anneal.t0", "anneal.stage_accept", "anneal.stage_cooling", "anneal.final_cooling",
-           "anneal.ess", "anneal.final_ess", "anneal.cool_limit", "anneal.migration", "anneal.untrained", "anneal.untrained_gains", "anneal.untrained_fall_s", "anneal.sweeps", "anneal.t_min",
+           "anneal.ess", "anneal.final_ess", "anneal.cool_limit", "anneal.crown_evals", "anneal.migration", "anneal.untrained", "anneal.untrained_gains", "anneal.untrained_fall_s", "anneal.sweeps", "anneal.t_min",
            "anneal.sigma0", "anneal.sigma_min", "anneal.sigma_fall_min", "anneal.sigma_max", "anneal.target_accept",
            "anneal.max_fall", "anneal.adapt_rate", "anneal.phase_step", "anneal.twist_step", "anneal.jump",
            "anneal.selection", "anneal.restart_rate", "anneal.initial", "anneal.init_spread", "anneal.random_start",
@@ -137,7 +137,7 @@ def knobs(cfg: Config, sp: Space) -> DevelopKnobs:
     table = schedule.make(cfg.schedule, sp).table
     return DevelopKnobs(key=jax.random.key(a.seed), sa=development.sa_params(a, sp),
                         stage_cooling=jnp.float32(a.stage_cooling), final_cooling=jnp.float32(a.final_cooling),
-                        final_ess=jnp.float32(a.final_ess),
+                        final_ess=jnp.float32(a.final_ess), crown_evals=jnp.float32(a.crown_evals),
                         sweeps=jnp.int32(a.sweeps),
                         w=jnp.float32(cfg.objective.w), scales=objective.scales(cfg.objective, cfg.episode.seconds),
                         control=controller(cfg),

@@ -36,6 +36,7 @@ def test_coefficients_are_the_cost_and_statistics_are_exact_under_any_weights():
 
 
 def test_a_challenger_is_raced_once_and_wins_only_on_fresh_rollouts():
+    """With `crown` at K a challenger ahead after one round is crowned at once."""
     P, n, K = 3, 2, 4
     race = racing.init(jnp.zeros(n), _terms(jax.random.key(1), K, 1.0), P)
     best_x = jnp.array([[0.1, 0.1], [0.2, 0.2], [0.3, 0.3]])
@@ -46,17 +47,17 @@ def test_a_challenger_is_raced_once_and_wins_only_on_fresh_rollouts():
     coef = objective.coefficients(wt, SCALES)
     key = jax.random.key(2)
     worse, same = _terms(key, K, 3.0), _terms(key, K, 1.0)  # the challenger tracks worse on the same keys
-    lost = racing.update(race, i, x, worse, same, coef, jnp.int32(1), jnp.int32(7))
+    lost = racing.update(race, i, x, worse, same, coef, jnp.int32(1), jnp.int32(7), K)
     assert np.array_equal(np.asarray(lost.point), np.zeros(n)) and float(lost.count) == 2 * K  # rollouts accumulate
     assert int(lost.crowned) == -1 and int(lost.stage) == 0
     i, x = racing.challenger(lost, best_x, best_f)
     assert int(i) == 2  # member 1 was raced: next is the lowest not yet raced
-    won = racing.update(lost, i, x, same, worse, coef, jnp.int32(1), jnp.int32(8))
+    won = racing.update(lost, i, x, same, worse, coef, jnp.int32(1), jnp.int32(8), K)
     assert np.array_equal(np.asarray(won.point), np.asarray(best_x[2])) and float(won.count) == K
     assert int(won.crowned) == 8 and int(won.stage) == 1
     # every member raced: the raced one with the lowest mean in its race challenges again
     better = _terms(key, K, 2.0)
-    done = racing.update(won, jnp.int32(0), best_x[0], better, same, coef, jnp.int32(1), jnp.int32(9))
+    done = racing.update(won, jnp.int32(0), best_x[0], better, same, coef, jnp.int32(1), jnp.int32(9), K)
     i, _ = racing.challenger(done, best_x, best_f)
     assert int(i) == 0  # member 0's race (tracking 2) beat member 1's (tracking 3), both lost
     # every member's best is the champion: it races itself and only gathers rollouts
@@ -83,14 +84,15 @@ def test_a_switch_never_reports_worse_than_holding():
     poor, good = _terms(key, K, 3.0), _terms(key, K, 0.5)
     u = lambda t: float(jnp.mean(objective.term_vector(t) @ coef))  # noqa: E731
     assert u(poor) < u(unlucky) and u(poor) > record and u(good) < record  # the case as described
-    held = racing.update(race, jnp.int32(0), jnp.ones(2), poor, unlucky, coef, jnp.int32(1), jnp.int32(3))
+    held = racing.update(race, jnp.int32(0), jnp.ones(2), poor, unlucky, coef, jnp.int32(1), jnp.int32(3), K)
     assert np.array_equal(np.asarray(held.point), np.zeros(2)) and float(held.count) == 40 + K
     assert record < float(racing.stats(held, coef)[0]) < u(poor)
-    won = racing.update(race, jnp.int32(0), jnp.ones(2), good, unlucky, coef, jnp.int32(1), jnp.int32(3))
+    won = racing.update(race, jnp.int32(0), jnp.ones(2), good, unlucky, coef, jnp.int32(1), jnp.int32(3), K)
     assert np.array_equal(np.asarray(won.point), np.ones(2)) and int(won.crowned) == 3
 
 
-def test_the_champion_is_not_a_winners_curse():
+@pytest.mark.parametrize("crown", [2, 8])
+def test_the_champion_is_not_a_winners_curse(crown):
     """The crawl's winner's curse: 31 candidates that fall in 70 % of their rollouts but track a
     little better when they do not, and one (member 17) that never falls. Each member's stored
     best is one draw, so the lowest of them is a faller's lucky draw, whose true mean is worse by
@@ -120,7 +122,50 @@ def test_the_champion_is_not_a_winners_curse():
         t_c = _terms(key, K, tracking[member(x)], sd, falls[member(x)])
         t_k = (_terms(key, K, 2.0, sd) if bool(jnp.all(champ == 0.99)) else
                _terms(key, K, tracking[member(champ)], sd, falls[member(champ)]))
-        race = racing.update(race, i, x, t_c, t_k, coef, jnp.int32(0), jnp.int32(r))
+        race = racing.update(race, i, x, t_c, t_k, coef, jnp.int32(0), jnp.int32(r), crown)
     assert member(race.point) == 17
     mean, std = racing.stats(race, coef)
     assert abs(float(mean) - float(truth[17])) < 3 * float(std) / np.sqrt(float(race.count))
+
+
+def _knife_edge_race(crown, rounds=300):
+    """(the share of rounds after the first 100 whose champion is a faller, the final race): member 0
+    never falls and tracks at 1.0; members 1-15 track at 0.8 but fall in a third of their rollouts
+    (their true cost is worse by a third of the fall penalty). K = 2 paired rollouts a round, the
+    study's; the race starts from a poor point (tracking 2.0) with 2 rollouts."""
+    P, K, sd = 16, 2, 0.05
+    wt = objective.weights(jnp.float32(1.0), jnp.float32(0.0), jnp.float32(1.0))
+    coef = objective.coefficients(wt, SCALES)
+    tracking = jnp.where(jnp.arange(P) == 0, 1.0, 0.8)
+    falls = jnp.where(jnp.arange(P) == 0, 0.0, 1.0 / 3.0)
+    best_x = jnp.stack([jnp.full(2, i / P) for i in range(P)])
+    best_f = jnp.where(jnp.arange(P) == 0, 1.0, 0.8)  # each member's one stored draw: a standing one
+    start = jnp.full(2, 0.99)
+    race = racing.init(start, _terms(jax.random.key(11), K, 2.0, sd), P)
+
+    @jax.jit
+    def round_(race, r):
+        i, x = racing.challenger(race, best_x, best_f)
+        key = jax.random.fold_in(jax.random.key(12), r)
+        m = jnp.argmin(jnp.sum(jnp.abs(best_x - x), 1))
+        k = jnp.argmin(jnp.sum(jnp.abs(best_x - race.point), 1))
+        at_start = jnp.all(race.point == start)
+        t_c = _terms(key, K, tracking[m], sd, falls[m])
+        t_k = _terms(key, K, jnp.where(at_start, 2.0, tracking[k]), sd, jnp.where(at_start, 0.0, falls[k]))
+        race = racing.update(race, i, x, t_c, t_k, coef, jnp.int32(0), r, jnp.float32(crown))
+        return race, ~at_start & (k != 0)
+
+    race, faller = jax.lax.scan(round_, race, jnp.arange(rounds))
+    return float(jnp.mean(faller[100:])), race
+
+
+def test_a_knife_edge_challenger_must_stand_a_sequential_test():
+    """Crowned after one round (`crown` = K = 2), a challenger that falls in a third of its
+    rollouts takes over whenever it stands twice (probability 0.44): fallers hold the title in
+    42 % of the rounds. Needing 8 rollouts ahead (4 rounds: 0.04 a try), they hold it in 13 %, and
+    the steady member's record grows while it holds."""
+    once, _ = _knife_edge_race(2)
+    sequential, race = _knife_edge_race(8)
+    assert once > 0.3, once
+    assert sequential < 0.2, sequential
+    assert float(race.count) > 40

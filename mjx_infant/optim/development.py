@@ -85,6 +85,8 @@ class AnnealConfig:
                            "(the annealer's modes only)")
     best_evals: int = param(4, lo=2, doc="fresh rollouts of the challenger and of the champion at every "
                                          "iteration, on the same keys (racing: 2 x best_evals rollouts)")
+    crown_evals: int = param(8, lo=1, doc="fresh rollouts a challenger needs, ahead of the champion in every "
+                                          "round it is raced, before it is crowned (best_evals or fewer: one round)")
     initial: str = param("", doc="params JSON to start every chain from ('': the middle of the bounds)")
     init_spread: float = param(0.0, lo=0.0, hi=1.0, doc="std of the chains' start around it (unit coords; "
                                                         "the annealer's modes only)")
@@ -119,6 +121,7 @@ class DevelopKnobs(NamedTuple):
     stage_cooling: jax.Array
     final_cooling: jax.Array
     final_ess: jax.Array
+    crown_evals: jax.Array
     sweeps: jax.Array
     w: jax.Array  # eq. 20's alpha + beta = w
     scales: objective.Scales
@@ -329,7 +332,8 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
             index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
             t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
             coef = objective.coefficients(wt, kn.scales)
-            race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it)
+            race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it,
+                                 kn.crown_evals)
             row = _metrics(it, point, wt, strategy.metrics(sa, sa_params, groups), sa, f_new, terms, race, coef,
                            x0, space)
             return RunState(sa, race, x0), row
