@@ -1,0 +1,23 @@
+base: /work/main/configs/study/base.yaml
+set:
+  anneal.islands:
+  - start
+  - trot
+  - ls_walk
+  - ds_walk
+  cpg.period: 0.5
+  schedule.stages.efficient.merge: true
+axes:
+  anneal.seed:
+  - 0
+  - 1
+  - 2
+  - 3
+  - 4
+  - 5
+  - 6
+  - 7
+  arm:
+    given: {}
+    random:
+      anneal.untrained: random
