@@ -42,7 +42,7 @@ import optax
 
 from mjx_infant.jobs import bench
 from mjx_infant.optim import anneal
-from mjx_infant.optim.development import AnnealConfig, sa_params
+from mjx_infant.optim.development import AnnealConfig, rollouts_per_iteration, sa_params
 from mjx_infant.optim.modes import MODES
 from mjx_infant.optim.strategy import Step
 
@@ -204,7 +204,7 @@ def main() -> None:
                 curves = jax.block_until_ready(run(seeds))
                 med, q1, q3, to_1pc = summarise(curves, evals, start)
                 # the develop program's count: 2P (paired) + 2 x best_evals (the race) per iteration
-                develop = evals if make is evosax_run else 2 * P + 2 * AnnealConfig().best_evals
+                develop = evals if make is evosax_run else rollouts_per_iteration(AnnealConfig(population=P, mode=mode))
                 fmt = lambda e: "-" if to_1pc is None else f"{to_1pc / evals * e:,.0f}"  # noqa: E731
                 table.row(f"| {name} | {P} | {opt} | {evals} | {med:.3g} [{q1:.3g}, {q3:.3g}] | "
                           f"{fmt(evals)} | {fmt(develop)} | {time.perf_counter() - t0:.1f} |")

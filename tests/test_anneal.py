@@ -39,6 +39,11 @@ def make_run(annealer, params, cost, iters, mask_fn=None):
 
 # --- 1, 2: optimisation ---------------------------------------------------------------------------
 
+def sphere36(x):
+    """The 36-D sphere of docs/benchmarks.md (optimum off the centre; start value 41.5)."""
+    return 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)
+
+
 def test_shifted_quadratic_reaches_optimum():
     c = jnp.array([0.2, 0.7, 0.4, 0.9])
     annealer = Walkers(pop_size=16, num_dims=4)
@@ -271,9 +276,10 @@ def test_the_ess_rule_cools_at_most_by_cool_limit_where_ties_hold_its_share():
 def _sphere_evaluations_to_one_percent(ess, seed):
     """The evaluations the 36-D sphere's best needs to reach 1 % of its start: 16 walkers, one
     stage as the develop program runs its last (no floor but t_min, the default cool_limit) with
-    the ESS share `ess`, geometric cooling to 1e-4 of its start over 700 iterations."""
+    the ESS share `ess` and the geometric factor of a 700-iteration stage cooling to 1e-4, for
+    its first 100 iterations (inf: not reached by then)."""
     from mjx_infant.optim.development import AnnealConfig, sa_params
-    cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
+    cost = sphere36
     annealer = Walkers(pop_size=16, num_dims=36)
     params = sa_params(AnnealConfig(sigma0=0.08))._replace(cooling=jnp.float32(1e-4 ** (1 / 700)),
                                                            ess=jnp.float32(ess))
@@ -442,7 +448,7 @@ def test_walkers_descend_a_sphere_faster_than_independent_chains():
     """36-D sphere, 16 members, one stage of 183 iterations cooling to 1e-4 of its start: the
     walkers reach 2 % of the start value on every seed (1.1-1.4 % measured), 16 independent
     chains, whose best progresses only as fast as one (1+1) walk, stay above 20 % (32-47 %)."""
-    cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
+    cost = sphere36
     start = float(cost(jnp.full(36, 0.5)))
     iters = 183
     base = dict(t0=1.0, cooling=1e-4 ** (1 / iters), sigma0=0.08, sigma_min=0.005, sigma_max=0.3, adapt_rate=0.3,
@@ -730,7 +736,7 @@ def test_selection_speeds_a_smooth_descent():
     """On a 36-D sphere at 16 chains, following the winners reaches a lower best in 300 iterations
     on every seed (docs/benchmarks.md measures how much faster)."""
     annealer = Chains(pop_size=16, num_dims=36)
-    cost = lambda x: 100.0 * jnp.sum((x - 0.5 - 0.15 * jnp.sin(1.0 + jnp.arange(36))) ** 2, -1)  # noqa: E731
+    cost = sphere36
     base = dict(t0=1.0, cooling=0.995, sigma0=0.08, sigma_min=0.005, sigma_max=0.3)
     for seed in range(3):
         runs = [make_run(annealer, params_for(annealer, selection=sel, **base), cost, 300)(jax.random.key(seed),
