@@ -55,6 +55,36 @@ def test_bad_sweep_files_name_the_problem(tmp_path, spec, message):
         sweep.read(_write(tmp_path, spec))
 
 
+def test_a_sweep_extends_another_sweep_file(tmp_path):
+    """A variant names the study it extends: its `set` is laid over the other's, its axes replace
+    the other's only where it gives them, and the spec it records names the run config itself."""
+    axes = {"anneal.seed": [0, 1], "arm": {"a": {}, "b": {"anneal.t0": 0.2}}}
+    (tmp_path / "study.yaml").write_text(json.dumps(_spec(axes=axes)))
+    (tmp_path / "variant.yaml").write_text(json.dumps(
+        {"base": "study.yaml", "set": {"cpg.period": 0.5, "anneal.population": 4}}))
+    flat = dict(_spec(axes=axes), set={**TINY, "anneal.population": 4, "cpg.period": 0.5})
+    base, common, points, spec = sweep.read(tmp_path / "variant.yaml")
+    fbase, fcommon, fpoints, _ = sweep.read(_write(tmp_path, flat))
+    assert base == fbase == ROOT / "configs/quick.yaml" and spec["base"] == base and spec["axes"] == axes
+    assert points == fpoints and sorted(common) == sorted(fcommon)
+    cfgs = sweep.configs(base, common, points)
+    assert cfgs == sweep.configs(fbase, fcommon, fpoints)
+    assert {c.anneal.population for c in cfgs} == {4} and {c.cpg.period for c in cfgs} == {0.5}
+    (tmp_path / "seeds.yaml").write_text(json.dumps({"base": "variant.yaml", "axes": {"anneal.seed": [5, 6, 7]}}))
+    _, common, points, _ = sweep.read(tmp_path / "seeds.yaml")
+    assert [p.name for p in points] == ["seed-5", "seed-6", "seed-7"] and "cpg.period=0.5" in common
+
+
+def test_sweep_files_that_extend_each_other_in_a_cycle_are_refused(tmp_path):
+    (tmp_path / "a.yaml").write_text(json.dumps({"base": "b.yaml", "axes": {"anneal.seed": [0]}}))
+    (tmp_path / "b.yaml").write_text(json.dumps({"base": "a.yaml", "set": {"anneal.seed": 1}}))
+    with pytest.raises(ConfigError, match=r"'base' in .*b.yaml: .*a.yaml leads back to this file"):
+        sweep.read(tmp_path / "a.yaml")
+    (tmp_path / "self.yaml").write_text(json.dumps({"base": "self.yaml", "axes": {"anneal.seed": [0]}}))
+    with pytest.raises(ConfigError, match="cycle"):
+        sweep.read(tmp_path / "self.yaml")
+
+
 def test_a_bad_point_names_the_point_and_the_key(tmp_path):
     base, common, points, _ = sweep.read(_write(tmp_path, _spec(axes={"anneal.stage_cooling": [0.9, 1.5]})))
     with pytest.raises(ConfigError, match=r"point stage_cooling-1.5: 'anneal.stage_cooling' .*must be <= 1.0"):

@@ -1,20 +1,8 @@
-# configs/study/islands_fast_merge.yaml with the same rollout budget spent on a population four
-# times as wide: 32 members (4 islands of 8) for 30 iterations, stages 9, 9, 9, 3 in place of 30,
-# 30, 30, 10 (the same proportions; the ramp 2 for 5). Each iteration costs 2P + 2 best_evals = 68
-# rollouts, so a seed's search spends 2,040 against 2,000. From one untrained start the searches
-# of a fixed pattern's gains settle in basins that the first iterations' luck picks
-# (results/REPORT.md); a wider population might sample more of them at once. Measured
-# (results/REPORT.md, "the same budget on a population four times as wide"): it does not help;
-# the phases land on the landscape's pattern no more often at 0.5 s and less often at 1.0 s.
+# configs/study/islands_wide.yaml at a 0.5 s cycle, as configs/study/islands_fast.yaml is
+# configs/study/islands.yaml: the merged islands' budget on a population four times as wide.
+# Measured (results/REPORT.md, "the same budget on a population four times as wide"): it does not
+# help; the phases land on the landscape's pattern no more often at 0.5 s and less often at 1.0 s.
 # Run:    mjx-infant sweep configs/study/islands_fast_wide.yaml --sweep-dir runs/study-islands-fast-wide
 # Report: mjx-infant study runs/study-islands-fast-wide --compare configs/params/diagonal.json --reference given --export results/islands_fast_wide
-base: base.yaml
-set: {anneal.islands: [start, trot, ls_walk, ds_walk], cpg.period: 0.5, schedule.stages.efficient.merge: true,
-      anneal.population: 32, schedule.ramp: 2, schedule.stages.tones.iterations: 9,
-      schedule.stages.primitive.iterations: 9, schedule.stages.efficient.iterations: 9,
-      schedule.stages.bipedal.iterations: 3, run.checkpoint_every: 10}
-axes:
-  anneal.seed: [0, 1, 2, 3, 4, 5, 6, 7]
-  arm:
-    given: {}
-    random: {anneal.untrained: random}
+base: islands_wide.yaml
+set: {cpg.period: 0.5}

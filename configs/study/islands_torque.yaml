@@ -6,10 +6,5 @@
 # --samples 64 --set episode.effort=torque_squared).
 # Run:    mjx-infant sweep configs/study/islands_torque.yaml --sweep-dir runs/study-islands-torque
 # Report: mjx-infant study runs/study-islands-torque --compare configs/params/diagonal.json --reference given --export results/islands_torque
-base: base.yaml
-set: {anneal.islands: [start, trot, ls_walk, ds_walk], episode.effort: torque_squared, objective.power_ref: 71.12}
-axes:
-  anneal.seed: [0, 1, 2, 3, 4, 5, 6, 7]
-  arm:
-    given: {}
-    random: {anneal.untrained: random}
+base: islands.yaml
+set: {episode.effort: torque_squared, objective.power_ref: 71.12}

@@ -9,13 +9,7 @@
 # often at 1.0 s.
 # Run:    mjx-infant sweep configs/study/islands_wide.yaml --sweep-dir runs/study-islands-wide
 # Report: mjx-infant study runs/study-islands-wide --compare configs/params/diagonal.json --reference given --export results/islands_wide
-base: base.yaml
-set: {anneal.islands: [start, trot, ls_walk, ds_walk], schedule.stages.efficient.merge: true,
-      anneal.population: 32, schedule.ramp: 2, schedule.stages.tones.iterations: 9,
+base: islands_merge.yaml
+set: {anneal.population: 32, schedule.ramp: 2, schedule.stages.tones.iterations: 9,
       schedule.stages.primitive.iterations: 9, schedule.stages.efficient.iterations: 9,
       schedule.stages.bipedal.iterations: 3, run.checkpoint_every: 10}
-axes:
-  anneal.seed: [0, 1, 2, 3, 4, 5, 6, 7]
-  arm:
-    given: {}
-    random: {anneal.untrained: random}

@@ -11,6 +11,10 @@ A sweep file (YAML):
         paper: {}
         reversed: {schedule.order: [bipedal, efficient, primitive, tones]}
 
+`base` may also name another sweep file: this one then extends it, as a variant of a study that
+changes a few keys. Its `set` is laid over the other's (a key in both takes this file's value), and
+its `axes` and `combine`, where given, replace the other's; the other's `base` is the run config.
+
 Points whose configs differ only in `experiment.NUMERIC` keys (seeds, annealer settings, objective
 scales and weights, the whole stage schedule at equal total length, gait, reflex and tones
 numbers, the start point) form one group and run as one program: `vmap` over points x chains,
@@ -20,7 +24,8 @@ the groups without running anything.
 
 The sweep folder:
 
-    sweep.yaml          the sweep file as given (with `base` made absolute)
+    sweep.yaml          the sweep file with `base` made absolute (the run config; a sweep it
+                        extends is folded in)
     sweep.json          the expanded points: name, labels, overrides, group, run folder
     points/NAME/        one run folder per point (resume, analyze and render work on it)
     summary.csv         one row per point: labels, progress, best U and its terms, last iteration's stats
@@ -68,9 +73,8 @@ def _overrides(mapping: dict, where: str) -> list[str]:
     return [f"{k}={json.dumps(v)}" for k, v in mapping.items()]
 
 
-def read(path: str | Path) -> tuple[Path, list[str], list[SweepPoint], dict]:
-    """(base config path, overrides for every point, the points, the raw spec) of a sweep file."""
-    path = Path(path)
+def _spec(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    """The sweep file's keys with `base` the absolute run config and the sweeps it extends folded in."""
     spec = config.read_file(path, "sweep file", "YAML")
     if not isinstance(spec, dict):
         raise ConfigError(f"{path}: a sweep file is a mapping with keys base, set, combine, axes")
@@ -82,6 +86,26 @@ def read(path: str | Path) -> tuple[Path, list[str], list[SweepPoint], dict]:
     base = (path.parent / spec["base"]).resolve()
     if not base.is_file():
         raise ConfigError(f"'base' in {path}: {base} does not exist")
+    own = spec.get("set") or {}
+    if not isinstance(own, dict):
+        raise ConfigError(f"'set' in {path}: expected a mapping of config keys to values, got {own!r}")
+    parent = config.read_file(base, "base", "YAML")
+    if not (isinstance(parent, dict) and "base" in parent):  # a run config: its keys are sections, never `base`
+        return dict(spec, base=base)
+    if base in (*seen, path.resolve()):
+        raise ConfigError(f"'base' in {path}: {base} leads back to this file; sweep files cannot extend each other "
+                          "in a cycle")
+    out = _spec(base, (*seen, path.resolve()))
+    return {"base": out["base"], "set": {**(out.get("set") or {}), **own},
+            **{k: spec.get(k, out.get(k)) for k in ("combine", "axes") if k in spec or k in out}}
+
+
+def read(path: str | Path) -> tuple[Path, list[str], list[SweepPoint], dict]:
+    """(base config path, overrides for every point, the points, the spec with `base` the absolute
+    run config and any sweep it extends folded in) of a sweep file."""
+    path = Path(path)
+    spec = _spec(path)
+    base = spec["base"]
     common = _overrides(spec.get("set") or {}, f"'set' in {path}")
     axes = spec.get("axes") or {}
     if not isinstance(axes, dict) or not axes:
