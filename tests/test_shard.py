@@ -63,13 +63,14 @@ def one_device(tmp_path_factory, cache):
 
 
 def test_c_engine_on_two_devices_matches_one(one_device, tmp_path, cache):
-    """4 chains on 2 devices: the callback steps 2 of each 4 paired rollouts (and 1 of each 2 of the
-    race's), never the whole batch, and the run matches the one-device run."""
+    """4 chains on 2 devices: the callback steps half of each batch (an iteration's 2P = 8 paired
+    rollouts with the race's 2K = 4, the start's 2K), never the whole, and the run matches the
+    one-device run."""
     run, record = tmp_path / "run", tmp_path / "calls.json"
     cmd, env = _cmd(record, 2, "develop", "--run-dir", str(run), cache=cache)
     out = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert json.loads(record.read_text()) == [2, 4]  # 2P = 8 and 2K = 4 rollouts, split in two
+    assert json.loads(record.read_text()) == [2, 6]  # the start's 2K = 4 and an iteration's 2P + 2K = 12, halved
     assert "impl: c" in (run / "config.yaml").read_text()
     _close(one_device, run)
 
@@ -91,8 +92,8 @@ def test_two_processes_write_a_checkpoint_that_one_process_resumes(one_device, t
     for p in procs:
         _, err = p.communicate(timeout=600)
         assert p.returncode == 0, err[-3000:]
-    for i in range(2):  # each host stepped 2 of the 8 paired rollouts and 1 of the race's 4, in every call
-        assert json.loads((tmp_path / f"calls-{i}.json").read_text()) == [1, 2]
+    for i in range(2):  # each host stepped a quarter of every batch: 1 of the start's 4, 3 of an iteration's 12
+        assert json.loads((tmp_path / f"calls-{i}.json").read_text()) == [1, 3]
     assert json.loads((run / "summary.json").read_text())["iterations_done"] == 4
     job("resume", str(run), cache=cache)
     _close(one_device, run)

@@ -1,6 +1,6 @@
 """The tiny develop run the job tests share: 4 chains, 0.6 s episodes, 4 stages x 2 iterations, a
 chunk of 2, a checkpoint every 2, on the MuJoCo C engine (MJX's JAX backend: 2 chains on 0.2 s
-episodes, so that the search's 2P rollouts and the race's 2K are one batch size, one rollout to compile);
+episodes, since its compile dominates);
 how to run it in this process or as a subprocess, and how to compare two run folders bit for bit."""
 import json
 import subprocess

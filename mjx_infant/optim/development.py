@@ -1,6 +1,7 @@
 """Developmental annealing as pure functions: `make(...)` gives `init(knobs)` and `chunk(state, knobs)`,
-a `lax.scan` over iterations that evaluates the whole population with one `vmap(rollout)` per
-iteration under the stage schedule, for the strategy `anneal.mode` names (`modes.MODES`).
+a `lax.scan` over iterations that evaluates the whole population and the race for the run's best
+with one `vmap(rollout)` per iteration (one engine call for every control step) under the stage
+schedule, for the strategy `anneal.mode` names (`modes.MODES`).
 
 `make` bakes in only what fixes shapes and structure; every other number arrives as
 `DevelopKnobs`, so one compiled program serves every config that differs only in those numbers
@@ -223,9 +224,9 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     P, K = a.population, a.best_evals
     paired = is_paired(a)
     spread_out = spread(a)
-    run_one = rollout.make_rollout(infant, space, episode, worlds=max(P * (1 + paired), 2 * K) * runs)
+    run_one = rollout.make_rollout(infant, space, episode, worlds=rollouts_per_iteration(a) * runs)
     # jit: traced under one mesh (jobs.develop.run_group), init and chunk call it with the same types; the inner
-    # jit traces the rollout once for every batch size (P or 2P members, the race's 2K).
+    # jit traces the rollout once for every batch size (an iteration's, the start's P members and 2K race keys).
     evaluate = _per_device(jax.jit(jax.vmap(jax.jit(run_one), in_axes=(0, 0, None))), infant.engine == "c")
     steps = rollout.control_steps(infant, episode) * episode.control_substeps
     groups = _groups(space)
@@ -241,12 +242,16 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
     def weights_at(point, kn: DevelopKnobs):
         return objective.weights(point.alpha_fraction, point.eye, kn.w)
 
-    def race_round(x_a, x_b, key, it, point, kn):  # both points on the same K fresh keys, in one batch
+    def evaluate_parts(parts, point, kn: DevelopKnobs) -> list[Terms]:
+        """Each (points, keys) part's terms, every part in one batch: an engine call for all of them
+        at each control step, whose fixed cost on MuJoCo C outweighs a few more simulations."""
+        terms = evaluate_at(jnp.concatenate([x for x, _ in parts]), jnp.concatenate([k for _, k in parts]), point, kn)
+        ends = np.cumsum([0] + [x.shape[0] for x, _ in parts])
+        return [jax.tree.map(lambda t, a=a, b=b: t[a:b], terms) for a, b in zip(ends[:-1], ends[1:])]
+
+    def race_parts(x_a, x_b, key, it):  # both points on the same K fresh keys
         keys = keys_at(key, it, K)
-        both = evaluate_at(jnp.concatenate([jnp.broadcast_to(x_a, (K, space.size)),
-                                            jnp.broadcast_to(x_b, (K, space.size))]),
-                           jnp.concatenate([keys, keys]), point, kn)
-        return jax.tree.map(lambda t: t[:K], both), jax.tree.map(lambda t: t[K:], both)
+        return [(jnp.broadcast_to(x_a, (K, space.size)), keys), (jnp.broadcast_to(x_b, (K, space.size)), keys)]
 
     def untrained(key, point, kn: DevelopKnobs):
         """The seed's own untrained start: phases uniform, gains in the top `untrained_gains` of
@@ -281,7 +286,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
         x0 = jax.lax.cond(kn.untrained_random, lambda: untrained(jax.random.fold_in(k_start, 2), point, kn),
                           lambda: kn.x0)
         # the start point on 2K keys: the race's batch size, so no third batch size to compile
-        start_a, start_b = race_round(x0, x0, k_eval, 0, point, kn)
+        start_a, start_b = evaluate_parts(race_parts(x0, x0, k_eval, 0), point, kn)
         start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
         race = racing.init(x0, start, P)
         if spread_out:  # static (experiment.static_signature): spread or not is a program's structure
@@ -310,12 +315,16 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
                       refine=point.refine)
             sa, proposals = strategy.ask(sa, sa_params, at)
             keys = keys_at(rollout_key, it, P)
-            if paired:  # the current points and their proposals under the same keys, in one batch
-                both = evaluate_at(jnp.concatenate([sa.x, proposals]), jnp.concatenate([keys, keys]), point, kn)
-                sa = sa._replace(aux=jax.tree.map(lambda t: t[:P], both))
-                terms = jax.tree.map(lambda t: t[P:], both)
+            # the race rides in the search's batch, so its challenger is the one the bests before this
+            # iteration's name: a best is raced from the iteration after it is found
+            index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
+            race_in = race_parts(challenger, race.point, race_key, it)
+            if paired:  # the current points and their proposals under the same keys
+                current, terms, t_challenger, t_champion = evaluate_parts(
+                    [(sa.x, keys), (proposals, keys), *race_in], point, kn)
+                sa = sa._replace(aux=current)
             else:
-                terms = evaluate_at(proposals, keys, point, kn)
+                terms, t_challenger, t_champion = evaluate_parts([(proposals, keys), *race_in], point, kn)
             sa = strategy.recost(sa, objective.cost(sa.aux, wt, kn.scales), objective.cost(sa.best_aux, wt, kn.scales),
                                  restart=point.stage_start)  # an annealer's bests are the stage's; the race's the run's
             f_new = objective.cost(terms, wt, kn.scales)
@@ -329,8 +338,6 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
             df = bare(terms) - bare(sa.aux)
             sa = strategy.tell(sa, proposals, Found(f=f_new, aux=terms, valid=valid, standing=standing, df=df),
                                sa_params, at)
-            index, challenger = racing.challenger(race, sa.best_x, sa.best_f)
-            t_challenger, t_champion = race_round(challenger, race.point, race_key, it, point, kn)
             coef = objective.coefficients(wt, kn.scales)
             race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it,
                                  kn.crown_evals)

@@ -9,7 +9,8 @@ fresh rollout it has had, and which must be beaten on fresh rollouts:
   with the lowest stored cost that has not been raced yet; with none left, the raced one with the
   lowest mean over its last race, so that a champion that won by luck keeps being challenged) and
   the champion are each simulated on the same K fresh keys (common random numbers, so the
-  comparison is paired);
+  comparison is paired; the develop program names the challenger from the bests before the
+  iteration's evaluation, so that the race rides in the search's batch);
 - a challenger is ahead while its mean cost over its rounds is below the champion's over the
   same keys and below the champion's mean over all its rollouts, these included, so that a
   switch never reports a higher mean than holding would; it stays the contender, raced again
