@@ -285,7 +285,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
         # a number, not a program's structure, so that a study's arms from either start run as one program
         x0 = jax.lax.cond(kn.untrained_random, lambda: untrained(jax.random.fold_in(k_start, 2), point, kn),
                           lambda: kn.x0)
-        # the start point on 2K keys: the race's batch size, so no third batch size to compile
+        # the start point on the race's 2K keys: its first record as the champion
         start_a, start_b = evaluate_parts(race_parts(x0, x0, k_eval, 0), point, kn)
         start = jax.tree.map(lambda u, v: jnp.concatenate([u, v]), start_a, start_b)
         race = racing.init(x0, start, P)
