@@ -86,12 +86,12 @@ def _spec(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     base = (path.parent / spec["base"]).resolve()
     if not base.is_file():
         raise ConfigError(f"'base' in {path}: {base} does not exist")
-    own = spec.get("set") or {}
-    if not isinstance(own, dict):
-        raise ConfigError(f"'set' in {path}: expected a mapping of config keys to values, got {own!r}")
     parent = config.read_file(base, "base", "YAML")
     if not (isinstance(parent, dict) and "base" in parent):  # a run config: its keys are sections, never `base`
-        return dict(spec, base=base)
+        return dict(spec, base=base)  # `read` checks its `set` (`_overrides`)
+    own = spec.get("set") or {}
+    if not isinstance(own, dict):  # checked here only where it is merged
+        raise ConfigError(f"'set' in {path}: expected a mapping of config keys to values, got {own!r}")
     if base in (*seen, path.resolve()):
         raise ConfigError(f"'base' in {path}: {base} leads back to this file; sweep files cannot extend each other "
                           "in a cycle")
