@@ -85,6 +85,22 @@ def test_cost_from_stored_terms_follows_the_weights():
     assert float(fallen - early) == pytest.approx(cfg.fall_penalty)
 
 
+def test_the_guided_cost_grows_a_falls_penalty_with_the_time_spent_fallen_and_is_u_for_standing_rollouts():
+    t = rollout.Terms(tracking=jnp.float32(0.5), forward=jnp.float32(0.2), distance=jnp.float32(0.3),
+                      power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),
+                      fall_time=jnp.float32(5.0), nonfinite=jnp.bool_(False), nonfinite_time=jnp.float32(5.0))
+    wt = objective.weights(0.1, 0.0, 1.0)
+    plain, sloped = (objective.scales(objective.ObjectiveConfig(fall_slope=s), 5.0) for s in (0.0, 2.0))
+    early, late = t._replace(fell=jnp.bool_(True), fall_time=jnp.float32(1.0)), t._replace(fell=jnp.bool_(True),
+                                                                                          fall_time=jnp.float32(4.0))
+    for terms in (t, early, late):  # the default slope: U itself, to the bit
+        assert float(objective.guided(terms, wt, plain)) == float(objective.cost(terms, wt, plain))
+    assert float(objective.guided(t, wt, sloped)) == float(objective.cost(t, wt, sloped))  # it stood: U
+    # fell at 1 s of 5: 4/5 of the episode down, 5 * 2 * 0.8 = 8 more; at 4 s, 5 * 2 * 0.2 = 2
+    extra = [float(objective.guided(x, wt, sloped) - objective.cost(x, wt, sloped)) for x in (early, late)]
+    np.testing.assert_allclose(extra, [8.0, 2.0], rtol=1e-6)
+
+
 def test_a_required_speed_caps_the_progress_reward_and_leaves_the_default_uncapped():
     t = rollout.Terms(tracking=jnp.float32(0.5), forward=jnp.float32(0.8), distance=jnp.float32(0.8),
                       power=jnp.float32(50.0), eye_height=jnp.float32(0.3), fell=jnp.bool_(False),

@@ -297,7 +297,7 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
         else:  # every chain starts at x0: one draw of its cost serves all (not P copies of one point)
             x = x0
             terms = jax.tree.map(lambda t: jnp.broadcast_to(t[0], (P,) + t.shape[1:]), start)
-        f = objective.cost(terms, weights_at(point, kn), kn.scales)
+        f = objective.guided(terms, weights_at(point, kn), kn.scales)
         return RunState(search=strategy.init(k_sa, x, f, kn.sa, aux0=terms), race=race, start=x0)
 
     def chunk(state: RunState, kn: DevelopKnobs):
@@ -325,9 +325,11 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
                 sa = sa._replace(aux=current)
             else:
                 terms, t_challenger, t_champion = evaluate_parts([(proposals, keys), *race_in], point, kn)
-            sa = strategy.recost(sa, objective.cost(sa.aux, wt, kn.scales), objective.cost(sa.best_aux, wt, kn.scales),
+            # the search ranks by its guided cost (objective.guided), the race and every report by U
+            sa = strategy.recost(sa, objective.guided(sa.aux, wt, kn.scales),
+                                 objective.guided(sa.best_aux, wt, kn.scales),
                                  restart=point.stage_start)  # an annealer's bests are the stage's; the race's the run's
-            f_new = objective.cost(terms, wt, kn.scales)
+            f_new = objective.guided(terms, wt, kn.scales)
             valid = ~terms.fell & ~terms.nonfinite
             standing = ~sa.aux.fell & ~sa.aux.nonfinite  # the current points' terms: fresh (paired) or stored
             # a stage's temperature from the relief of its moves: U without the fall and blow-up penalties
@@ -341,8 +343,8 @@ def make(infant: Infant, space: Space, episode: EpisodeConfig, a: AnnealConfig, 
             coef = objective.coefficients(wt, kn.scales)
             race = racing.update(race, index, challenger, t_challenger, t_champion, coef, point.stage, it,
                                  kn.crown_evals)
-            row = _metrics(it, point, wt, strategy.metrics(sa, sa_params, groups), sa, f_new, terms, race, coef,
-                           x0, space)
+            row = _metrics(it, point, wt, strategy.metrics(sa, sa_params, groups), sa,
+                           objective.cost(terms, wt, kn.scales), terms, race, coef, x0, space)
             return RunState(sa, race, x0), row
 
         return jax.lax.scan(step, state, None, length=chunk_size)
@@ -386,7 +388,8 @@ def _per_device(evaluate: Callable, split: bool) -> Callable:
 def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
     """One iteration's row: the strategy's `search` metrics among the rest. `best_*` is the race's
     champion (means over its fresh rollouts); `draw_best_*` the population's lowest single draw;
-    `current_U_mean` the current points' (an ES: the last generation's) mean U."""
+    `current_U_mean` the current points' (an ES: the last generation's) mean cost, the search's own
+    (`objective.guided`: U where `objective.fall_slope` is 0)."""
     draw = best_index(sa.best_f)
     mean, std = racing.stats(race, coef)
     out = {

@@ -14,6 +14,11 @@ episode's length, so a crawl at that speed or faster has only its tracking and p
 lower. The eye term (the bipedal stage's "raise the eyes") is a reward in the same way.
 A fall costs a finite penalty (so annealing can still rank fallen candidates by their other terms),
 and a non-finite rollout a larger one; its terms are finite by construction (see `control.rollout`).
+
+`guided` is the cost a search ranks its own points by: U, plus, with `fall_slope` > 0, a fall's
+penalty grown by the share of the episode spent fallen. From a body that falls every rollout, U
+ranks fallen candidates by how they lie on the floor; the slope leads the search toward standing
+longer. Standing rollouts cost the same under both, and every score reported is U.
 """
 from __future__ import annotations
 
@@ -41,6 +46,8 @@ class ObjectiveConfig:
     eye_ref: float = param(0.3, lo=0, lo_open=True, doc="[m] scale of the eye height")
     fall_penalty: float = param(5.0, lo=0)
     nonfinite_penalty: float = param(50.0, lo=0)
+    fall_slope: float = param(0.0, lo=0.0, doc="the search's own cost (`guided`): a fall's penalty times 1 + this "
+                                               "times the share of the episode spent fallen; 0: U itself")
 
 
 class Scales(NamedTuple):
@@ -53,13 +60,16 @@ class Scales(NamedTuple):
     eye_ref: jax.Array
     fall_penalty: jax.Array
     nonfinite_penalty: jax.Array
+    fall_slope: jax.Array
     progress_cap: jax.Array  # [m]
+    seconds: jax.Array  # [s] the episode's length
 
 
 def scales(cfg: ObjectiveConfig, seconds: float) -> Scales:
     """The scales for rollouts `seconds` long (the length sets the required speed's displacement)."""
     cap = cfg.required_speed * seconds if cfg.required_speed > 0 else math.inf
-    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields[:-1]), progress_cap=jnp.float32(cap))
+    return Scales(*(jnp.float32(getattr(cfg, f)) for f in Scales._fields[:-2]), progress_cap=jnp.float32(cap),
+                  seconds=jnp.float32(seconds))
 
 
 class Weights(NamedTuple):
@@ -114,3 +124,10 @@ def cost(terms: Terms, wt: Weights, cfg: Scales) -> jax.Array:
     u = p["tracking"] + p["progress"] + p["power"] + p["eye"]
     u = u + p["fall"] + p["nonfinite"]
     return jnp.where(jnp.isfinite(u), u, cfg.nonfinite_penalty * 10)
+
+
+def guided(terms: Terms, wt: Weights, cfg: Scales) -> jax.Array:
+    """The search's cost: U plus fall_penalty * fall_slope * the share of the episode spent fallen
+    (0 for a rollout that stood, since its fall_time is the episode's length)."""
+    down = jnp.clip(1.0 - jnp.asarray(terms.fall_time, jnp.float32) / cfg.seconds, 0.0, 1.0)
+    return cost(terms, wt, cfg) + cfg.fall_penalty * cfg.fall_slope * down

@@ -1,0 +1,7 @@
+# configs/study/islands_merge.yaml (the 1.0 s merged islands) with the search led toward standing
+# longer: a fallen rollout's penalty grows with the share of the episode spent fallen
+# (objective.fall_slope, docs/annealing.md); every reported score is U.
+# Run:    mjx-infant sweep configs/study/islands_merge_fall_slope.yaml --sweep-dir runs/study-islands-merge-fall-slope
+# Report: mjx-infant study runs/study-islands-merge-fall-slope --compare configs/params/diagonal.json --reference given --export results/islands_merge_fall_slope
+base: islands_merge.yaml
+set: {objective.fall_slope: 1.0}
