@@ -8,7 +8,7 @@ import pytest
 from mjx_infant.control.rollout import Terms
 from mjx_infant.optim import objective, racing
 
-SCALES = objective.Scales(*(jnp.float32(v) for v in (0.5, 0.1, 50.0, 0.3, 5.0, 50.0, float('inf'))))
+SCALES = objective.scales(objective.ObjectiveConfig(), 5.0)  # tracking 0.5, progress 0.1, power 50, eye 0.3; no cap
 
 
 def _terms(key, k, tracking, spread=0.1, fall_rate=0.0):
