@@ -385,7 +385,7 @@ def _per_device(evaluate: Callable, split: bool) -> Callable:
     return call
 
 
-def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
+def _metrics(it, point, wt, search, sa, u_new, terms, race, coef, x0, space):
     """One iteration's row: the strategy's `search` metrics among the rest. `best_*` is the race's
     champion (means over its fresh rollouts); `draw_best_*` the population's lowest single draw;
     `current_U_mean` the current points' (an ES: the last generation's) mean cost, the search's own
@@ -398,7 +398,7 @@ def _metrics(it, point, wt, search, sa, f_new, terms, race, coef, x0, space):
         "best_crowned": race.crowned, "best_x": race.point,
         **{f"moved_{g}": v for g, v in moved(race.point, x0, space).items()},
         "draw_best_U": sa.best_f[draw], "draw_best_chain": draw,
-        "U_mean": jnp.mean(f_new), "U_min": jnp.min(f_new), "U_max": jnp.max(f_new), "U_std": jnp.std(f_new),
+        "U_mean": jnp.mean(u_new), "U_min": jnp.min(u_new), "U_max": jnp.max(u_new), "U_std": jnp.std(u_new),
         "current_U_mean": jnp.nanmean(jnp.where(jnp.isfinite(sa.f), sa.f, jnp.nan)),  # the known costs
     }
     for name, leaf in zip(Terms._fields, terms):

@@ -52,7 +52,8 @@ class ObjectiveConfig:
 
 class Scales(NamedTuple):
     """ObjectiveConfig's numbers (except w, which goes into `Weights`) as array leaves, for sweeps;
-    `required_speed` as the displacement it caps progress at (inf: no cap)."""
+    `required_speed` as the displacement it caps progress at (inf: no cap), and the episode's length,
+    which `guided` measures the time spent fallen against."""
 
     tracking_ref: jax.Array
     progress_ref: jax.Array
