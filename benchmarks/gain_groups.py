@@ -22,8 +22,7 @@ import numpy as np
 from mjx_infant import experiment
 from mjx_infant.analysis import evaluation
 from mjx_infant.control.params import DEV_GROUPS
-from mjx_infant.control.patterns import gamma
-from mjx_infant.jobs.landscape import STAGE
+from mjx_infant.jobs import landscape
 from mjx_infant.optim import objective
 
 from _table import Table, machine_line
@@ -43,8 +42,7 @@ def main() -> None:
 
     cfg = experiment.load(args.config, args.set)
     space = experiment.space(cfg)
-    stage = getattr(cfg.schedule.stages, STAGE)
-    weights = objective.Weights(*(float(v) for v in objective.weights(stage.alpha, 0.0, cfg.objective.w)))
+    weights = landscape.footing(cfg)
     scales = objective.scales(cfg.objective, cfg.episode.seconds)
     good, bad = (np.asarray(space.to_unit(space.initial(p))) for p in (args.good, args.bad))
     g = len(space.groups)
@@ -58,8 +56,7 @@ def main() -> None:
 
     def row(name: str, gains_from: np.ndarray) -> None:
         u = np.where(gains, gains_from, good)  # the good set's phases and twist
-        p = space.from_unit(jnp.asarray(u, jnp.float32))
-        p = p._replace(gamma=jnp.mod(p.gamma[0] + jnp.asarray(gamma(*args.cell), p.gamma.dtype), 2 * jnp.pi))
+        p = landscape.at_cell(space.from_unit(jnp.asarray(u, jnp.float32)), *args.cell)
         s = evaluation.score(cfg, p, weights, scales, keys=args.keys, seed=1, cache=cache)
         table.row(f"| {name} | {s['score']:+.2f} | {s['score_sd']:.2f} | {s['fell_rate']:.2f} |")
 

@@ -33,6 +33,7 @@ import yaml
 from mjx_infant import experiment
 from mjx_infant.analysis import evaluation
 from mjx_infant.control import patterns
+from mjx_infant.jobs import landscape
 from mjx_infant.optim import objective
 
 from _table import Table
@@ -101,7 +102,7 @@ def main() -> None:
         vs = f"{s['score'] - ref[0]['score']:+.3f}" if s and ref else "-"
         num = lambda key, fmt: "-" if r.get(key) is None else format(r[key], fmt)  # noqa: E731
         cfg = experiment.load(point / "config.yaml")
-        footing = objective.weights(cfg.schedule.stages.efficient.alpha, 0.0, cfg.objective.w)
+        footing = landscape.footing(cfg)
         scales = objective.scales(cfg.objective, cfg.episode.seconds)
         space = experiment.space(cfg)
         land = evaluation.score(cfg, space.load(point / "best_params.json"), footing, scales, seed=1, cache=cache)

@@ -47,6 +47,7 @@ from mjx_infant.control.params import DEV_GROUPS
 from mjx_infant.control.patterns import footfalls, gamma
 from mjx_infant.errors import UsageError
 from mjx_infant.jobs import sweep
+from mjx_infant.optim import objective
 
 # the primary gaits' (x, y) = (RA - LA, RL - LA) footfall lags (control/patterns.py), by their names in the report
 GAITS = {label: patterns.GAITS[key] for label, key in (
@@ -119,6 +120,19 @@ def ratio_label(r: float) -> str:
     return f"r{r:g}"
 
 
+def at_cell(p, x: float, y: float):
+    """`p` (a `Params`) with the limbs' phases of the cell (x, y): its footfalls after `p`'s own left
+    arm, so that the torso oscillator keeps its phase relative to the limbs (as the islands seed
+    them); the same as LA = 0 from the hand-set start."""
+    return p._replace(gamma=jnp.mod(p.gamma[0] + jnp.asarray(gamma(x, y), p.gamma.dtype), 2 * jnp.pi))
+
+
+def footing(cfg) -> objective.Weights:
+    """The weights a landscape searches and scores under, on `cfg`'s stages: `STAGE`'s alpha / w
+    without the eye term."""
+    return objective.weights(getattr(cfg.schedule.stages, STAGE).alpha, 0.0, cfg.objective.w)
+
+
 def start_params(space, start: str, start_set: dict[str, float]):
     """The cells' common start: `start`'s parameters (the middle of every bound with '') with
     `start_set`'s scalars put in, each checked against its bounds."""
@@ -150,10 +164,7 @@ def plan(config_path: str, out: Path, shape: dict, ratios: list[float], iteratio
     (out / "starts").mkdir(exist_ok=True)
     cs = cells(shape["grid"]) if shape["grid"] is not None else line_cells(shape["line"], shape["only"])
     for c in cs:
-        # the cell's footfalls after the start's own left arm, so that the torso oscillator keeps its
-        # phase relative to the limbs (as the islands seed them); the same as LA = 0 from the hand-set start
-        p = base._replace(gamma=jnp.mod(base.gamma[0] + jnp.asarray(gamma(c["x"], c["y"]), base.gamma.dtype),
-                                        2 * jnp.pi))
+        p = at_cell(base, c["x"], c["y"])
         (out / "starts" / f"{c['name']}.json").write_text(json.dumps(space.to_json(p), indent=2) + "\n")
     gains = [f"gains:{g}" for g in DEV_GROUPS]
     chunk = max(d for d in range(1, cfg.run.chunk + 1) if iterations % d == 0)  # the schedule's total is its multiple
